@@ -12,7 +12,9 @@ and returns asymptotically to the linear value.
 
 Each point here is a bisection in airspeed
 (:func:`aeroelastic.nonlinear_flutter.boundary_task`, one task per initial
-value and band, run in parallel by :func:`aeroelastic.sweep.run_sweep`),
+value and band, run in parallel by :func:`aeroelastic.sweep.run_sweep` in
+groups of tasks whose searches advance in step, as the ``boundary``
+command runs them: ``batch=``),
 with two definitions of divergence:
 
 * **short window** (seed-like): pitch leaves a bound within 60 s
@@ -57,7 +59,7 @@ from aeroelastic.flutter.analysis import case_flutter
 from aeroelastic.nonlinear_flutter import boundary_task
 from aeroelastic.plotting import plot_boundary
 from aeroelastic.progress import status
-from aeroelastic.sweep import run_sweep
+from aeroelastic.sweep import batch_size, run_sweep
 
 n_initial = int(os.environ.get("SEED_FIG3_N", "6"))
 initial_pitch_deg = np.geomspace(0.1, 20.0, n_initial)   # deg; none lies on a band edge
@@ -94,7 +96,9 @@ if __name__ == "__main__":
     for name, (criterion, window, bound) in DEFINITIONS.items():
         tasks = tasks_for(criterion, window, bound)
         status(f"seed Fig. 3: {name}, {len(tasks)} searches")   # progress on stderr, as the sweep's
-        sweep = run_sweep(boundary_task, tasks, engine="process", workers=2, progress=True)
+        # the batched path of the boundary command: a group of searches per call, run in step
+        sweep = run_sweep(boundary_task, tasks, engine="process", workers=2, progress=True,
+                          batch=batch_size(len(tasks), 2))
         rows = []
         for task, res in zip(tasks, sweep.results):
             result = res.result if res.ok else {}
