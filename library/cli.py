@@ -424,8 +424,9 @@ def _bounds(text, what, quantity="generalized"):
 
 def cmd_continue(args):
     from .casefile import load_case
-    from .periodic.continuation import Parameter, continue_branch, hopf_kind, hopf_orbit, hopf_point
+    from .periodic.continuation import Parameter, continue_branch, hopf_kind, hopf_orbit, hopf_point, rest_point
     from .periodic.shooting import _default_phase, cycle_guess, find_cycle
+    from .periodic.switching import period_doubling_cascade
 
     case = load_case(args.case)
     system = case.compile()
@@ -445,10 +446,22 @@ def cmd_continue(args):
         hopf = hopf_point(system, np.linspace(lo, hi, 41))
         i = system.state_index(phase)
         band = bands.get(system.coordinates[i])
-        amplitude = args.amplitude if args.amplitude is not None else (
-            20 * max(abs(band[0]), abs(band[1])) if band else 0.01)
-        start = hopf_orbit(system, hopf, amplitude, phase=phase)
+        center = None
+        if args.about == "rest":
+            if band is None:
+                raise ParameterError(f"--about rest: {phase} has no dead band, so no rest point outside one; "
+                                     "give --phase a band coordinate")
+            # the engaged model's rest point outside the band: its cycles just reaching into the band
+            center = rest_point(system, hopf.speed, hopf.mode)
+            edge = min(band, key=lambda e: abs(e - center[i]))
+            amplitude = args.amplitude if args.amplitude is not None else 1.05 * (edge - center[i])
+        else:
+            amplitude = args.amplitude if args.amplitude is not None else (
+                20 * max(abs(band[0]), abs(band[1])) if band else 0.01)
+        start = hopf_orbit(system, hopf, amplitude, phase=phase, center=center)
     else:
+        if args.about == "rest":
+            raise ParameterError("--about rest starts at the Hopf point: leave out --from lco")
         opts = dict(case.simulate_options)
         t_end = opts.pop("t_end", 200.0)
         opts.pop("n_output", None)
@@ -477,6 +490,19 @@ def cmd_continue(args):
             branches.insert(0, continue_branch(start, bounds=bounds, max_points=max(2, args.points // 4),
                                                step=0.1, max_step=0.3, direction=np.sign(hopf.speed - start.parameter),
                                                max_amplitude={name: top}))
+    switched = []
+    if args.switch_branches:
+        from .progress import status
+
+        status(f"continue: branches of twice the period at the period doublings ({args.switch_branches} "
+               "level(s))")
+        for b in list(branches):
+            switched += period_doubling_cascade(b, depth=args.switch_branches, bounds=bounds,
+                                                max_points=args.points, step=0.1, max_step=0.3)
+    origins = [None] * len(branches) + [next((k, j) for k, b in enumerate(branches + switched)
+                                             for j, x in enumerate(b.bifurcations) if x is new.origin)
+                                        for new in switched]
+    branches += switched
     marched = _continue_marched(case, branches, phase, args.marched)
     describing = _continue_describing(system, phase, branches, (lo, hi)) if parameter == "speed" else None
     if args.plot:
@@ -500,6 +526,12 @@ def cmd_continue(args):
                "branches": [b.points() for b in branches], "folds": folds,
                "bifurcations": [[x.to_dict() for x in b.bifurcations] for b in branches],
                "stop": [b.stop for b in branches],
+               # a switched branch's cycles have period_multiple times the period of the branch they leave,
+               # at bifurcation "bifurcation" of branch "branch" (indices into branches and bifurcations)
+               "period_multiple": [b.period_multiple for b in branches],
+               "origin": [None if o is None else {"branch": o[0], "bifurcation": o[1],
+                                                  key: branches[o[0]].bifurcations[o[1]].parameter}
+                          for o in origins],
                "marched": [{**{k: m[k] for k in ("kind", "frequency_hz")}, key: m["parameter"],
                             "start": {name: m["start"]}, "amplitude": None if m["amplitude"] is None else
                             {name: m["amplitude"]}} for m in marched],
@@ -518,9 +550,14 @@ def cmd_continue(args):
     unit = state_unit(quantity, case.units)
     shown = np.degrees if quantity == "rotation" else (lambda v: v)
     par_unit = speed_unit if parameter == "speed" else "(case units)"
-    for branch in branches:
+    time_unit = SYSTEMS.get(case.units, {}).get("time", "time unit")
+    for branch, origin in zip(branches, origins):
         print(f"  {len(branch.orbits)} cycles in {parameter} from {branch.values[0]:.6g} to "
               f"{branch.values[-1]:.6g} {par_unit} (stopped: {branch.stop})")
+        if origin is not None:
+            print(f"  period {branch.period_multiple} x that of branch {origin[0] + 1}, switched at its period "
+                  f"doubling at {parameter} = {branch.origin.parameter:.6g} {par_unit}; period "
+                  f"{branch.orbits[0].period:.6g} to {branch.orbits[-1].period:.6g} {time_unit}")
         print(f"  {parameter:>12}  {name + ' amplitude':>28}  {'frequency':>10}  stable  max |multiplier|")
         for value, orbit in zip(branch.values, branch.orbits):
             print(f"  {value:12.6g}  {shown(orbit.amplitudes()[name]):24.6g} {unit:>3}  {orbit.frequency_hz:7.4g} "
@@ -599,6 +636,14 @@ def _add_continue(sub):
     p.add_argument("--marched", type=int, default=6, metavar="N",
                    help="time histories from 1.2 x the largest excursion of N stable cycles, drawn and listed "
                         "over the branches (default 6; 0: none)")
+    p.add_argument("--about", choices=["origin", "rest"], default="origin",
+                   help="centre of the cycles from the Hopf point: the origin (default), or the rest point "
+                        "outside the phase coordinate's dead band (cycles about a band edge, with the default "
+                        "amplitude just reaching into the band)")
+    p.add_argument("--switch-branches", type=int, nargs="?", const=1, default=0, metavar="DEPTH",
+                   help="at each period doubling found, switch to the branch of cycles of twice the period and "
+                        "continue it (its own multipliers and events); at those branches' period doublings too, "
+                        "DEPTH levels deep (default 1: the doubled branches only)")
 
 
 def _verdict_options(p):

@@ -1,13 +1,15 @@
-"""Fung's bridge with +-0.2 deg pitch freeplay: its saddle cycles, a period doubling and a torus point
-checked by time marching, and the basins of its attractors (docs/seed-reproduction.md, "Basins")."""
+"""Fung's bridge with +-0.2 deg pitch freeplay: its saddle cycles, a period doubling (and the cascade of
+doubled branches switched from it) and a torus point checked by time marching, and the basins of its attractors (docs/seed-reproduction.md, "Basins")."""
 
 import math
 
 import numpy as np
 import pytest
 
+import aeroelastic as ae
 from aeroelastic.casefile import load_case
-from aeroelastic.periodic import Branch, continue_branch, hopf_orbit, hopf_point, rest_point
+from aeroelastic.periodic import (Branch, continue_branch, doubled_orbit, hopf_orbit, hopf_point,
+                                  plot_bifurcation_diagram, rest_point, switch_branch)
 from aeroelastic.periodic.basins import basin_map
 from aeroelastic.periodic.shooting import nontrivial
 from aeroelastic.response import poincare_section
@@ -39,6 +41,13 @@ def asymmetric(fung):
     rest = rest_point(system, hopf.speed, hopf.mode)
     start = hopf_orbit(system, hopf, -1.05 * (rest[1] - BAND), center=rest)  # just reaching into the band
     return continue_branch(start, bounds=(20.0, 300.0), max_points=33, step=0.1, max_step=0.3, direction=-1)
+
+
+@pytest.fixture(scope="module")
+def doubled(asymmetric):
+    """The branch of twice the period from the asymmetric branch's period doubling, up past 87 ft/s."""
+    pd, = [b for b in asymmetric.bifurcations if b.kind == "period_doubling"]
+    return switch_branch(asymmetric, pd, bounds=(20.0, 87.0), max_points=14, max_step=0.3)
 
 
 def part_after(branch, index):
@@ -80,6 +89,91 @@ def test_fung_period_doubling_is_where_the_time_history_doubles_its_period(fung,
     slope, intercept = np.polyfit(dv, split ** 2, 1)
     assert abs(intercept / slope) < 0.05
     assert split[2] / split[0] == pytest.approx(2.0, rel=0.05)  # sqrt(4)
+
+
+def grouped_maxima(system, speed, orbit, t_end, after):
+    """Sorted means of the marched pitch maxima taken every k-th (k the orbit's period multiple) after a
+    start 0.1 % off the orbit, their largest spread, and the orbit's own maxima (sorted), in half-widths."""
+    m = maxima(system, speed, 1.001 * orbit.state, t_end, after)
+    k = orbit.period_multiple
+    groups = [m[j::k] for j in range(k)]
+    return (np.sort([g.mean() for g in groups]), max(np.ptp(g) for g in groups),
+            np.sort(orbit.extremes(ALPHA)[0]) / BAND)
+
+
+def test_fung_period_doubled_branch_is_what_time_marching_settles_on(fung, asymmetric, doubled):
+    system, _ = fung
+    pd = doubled.origin
+    assert doubled.period_multiple == 2 and doubled.values[0] > pd.parameter
+    # supercritical: the doubled cycles are stable from the point on (the single ones lose stability there)
+    assert doubled.stable[doubled.values < 86.0].all()
+    # at 79, 81 and 84 ft/s a start 0.1 % off the continued orbit settles on a cycle whose pitch maxima
+    # alternate between the orbit's two maxima. The multipliers there are below 0.8 per 2T, so after 2500 s
+    # what is left of the start is far below the tolerance, 1e-6 half-widths: the orbit's maxima are
+    # parabolas through 400 samples per oscillation (about 1e-8) and the history's are located on the
+    # exact solution (measured: 5e-9 to 7e-8)
+    for speed in (79.0, 81.0, 84.0):
+        orbit = doubled.orbit_at(speed, stable=True)
+        assert orbit.period_multiple == 2 and len(orbit.extremes(ALPHA)[0]) == 2
+        marched, spread, own = grouped_maxima(system, speed, orbit, 3000.0, 2500.0)
+        assert spread < 1e-6  # settled, period two
+        assert np.abs(marched - own).max() < 1e-6
+        assert own[1] - own[0] > 1e-2  # the split, well above the tolerance
+    # the split of the maxima grows as sqrt(V - V_pd): its square is linear in the speed near the point and
+    # vanishes at the located point, within 1e-3 ft/s over +0.02 to +0.1 ft/s (measured 1.3e-4; over +0.25
+    # to +1 the next order moves the intercept to 0.017 ft/s). Further out the continued splits are last
+    # session's marched ones: 8.53e-3 / 1.215e-2 / 1.741e-2 / 2.530e-2 half-widths at +0.25 / +0.5 / +1 / +2
+    # ft/s against 8.5e-3 / 1.21e-2 / 1.74e-2 / 2.53e-2
+    dv = np.array([0.02, 0.05, 0.08, 0.1])
+    split = np.array([np.ptp(doubled.orbit_at(pd.parameter + d).extremes(ALPHA)[0]) / BAND for d in dv])
+    slope, intercept = np.polyfit(dv, split ** 2, 1)
+    assert abs(intercept / slope) < 1e-3
+    assert split[2] / split[0] == pytest.approx(2.0, rel=5e-3)  # sqrt(4) (measured 0.1 % off)
+
+
+def test_fung_doubled_orbit_at_the_bifurcation_is_the_single_one_traversed_twice(asymmetric, doubled):
+    pd = doubled.origin
+    single = pd.orbit
+    assert abs(nontrivial(single.multipliers)[np.argmin(np.abs(nontrivial(single.multipliers) + 1))] + 1) < 1e-5
+    # switched closer and closer to the point, the doubled orbit's period tends to 2T linearly in V - V_pd
+    # (as the split squared): extrapolated to the located point it is 2T within 1e-6 s, 7e-8 of it. The
+    # located point's multiplier is -1 within 3.3e-6, which puts it 1e-5 ft/s off the true point, and
+    # dT/dV is 0.011 s per ft/s (measured: 1.7e-7 s)
+    near = [doubled_orbit(asymmetric, pd, step=step) for step in (0.003, 0.001)]
+    dv = np.array([o.parameter - pd.parameter for o in near])
+    periods = np.array([o.period for o in near])
+    assert np.all(np.abs(dv) < 1e-3)
+    slope = (periods[1] - periods[0]) / (dv[1] - dv[0])
+    assert periods[1] - slope * dv[1] == pytest.approx(2 * single.period, abs=1e-6)
+    # its multipliers are the squares of the single orbit's, the -1 become +1 (a second multiplier at +1):
+    # within 1e-4 at 6e-5 ft/s from the point (measured 4.5e-5 for the one that moves fastest, 0.65)
+    mu2 = np.sort(near[1].multipliers.real)
+    assert np.abs(near[1].multipliers.imag).max() < 1e-12
+    assert mu2 == pytest.approx(np.sort((single.multipliers ** 2).real), abs=1e-4)
+    assert np.sum(np.abs(near[1].multipliers - 1.0) < 1e-4) == 2
+
+
+def test_fung_period_doubling_cascade(fung, doubled):
+    """The doubled branch doubles again at 86.44 ft/s (just above the 75-86 ft/s of the brief): period 4,
+    verified by time marching."""
+    system, _ = fung
+    pd2, = [b for b in doubled.bifurcations if b.kind == "period_doubling"]
+    assert 86.0 < pd2.parameter < 87.0  # regression 86.437, located where a multiplier of the 2T orbit is -1
+    quadrupled = switch_branch(doubled, pd2, bounds=(20.0, 87.0), max_points=8, max_step=0.3)
+    assert quadrupled.period_multiple == 4
+    speed = 86.78  # the middle of the period-4 branch's stable part (86.44-87.02 ft/s)
+    orbit = quadrupled.orbit_at(speed, stable=True)
+    assert orbit.period == pytest.approx(2 * doubled.orbit_at(speed).period, rel=1e-3)
+    marched, spread, own = grouped_maxima(system, speed, orbit, 6000.0, 5000.0)
+    assert len(own) == 4 and spread < 1e-6
+    # four maxima, each that of the orbit within 1e-6 half-widths, as above (measured 7e-9)
+    assert np.abs(marched - own).max() < 1e-6
+    # the diagram draws the switched branches in their own colour with their period in the legend
+    ax = plot_bifurcation_diagram([doubled, quadrupled], "alpha")
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(t.startswith("period 2: stable cycles (") and t.endswith(" s)") for t in labels)
+    assert any(t.startswith("period 4: stable cycles (") for t in labels)
+    ax.figure.clf()
 
 
 def test_fung_torus_point_past_which_the_cycle_is_left_quasi_periodically(fung, symmetric):
@@ -152,3 +246,13 @@ def test_fung_basins_at_140_fts_rest_or_the_large_cycle(symmetric):
     assert out["mean"][0, 0] > BAND  # the rest just outside the band, on the start's side
     (name, amplitude), = out["attractors"][140.0]
     assert amplitude == pytest.approx(7.40 * BAND, rel=1e-3)  # the branch's cycle at 140 ft/s
+
+
+def test_branch_switching_refuses_what_is_not_a_period_doubling_of_the_branch(asymmetric, doubled):
+    fold = asymmetric.folds[0]
+    with pytest.raises(ae.ParameterError, match="needs a located period doubling, not a 'fold' point"):
+        switch_branch(asymmetric, fold)
+    with pytest.raises(ae.ParameterError, match="is not one of this branch's bifurcations"):
+        doubled_orbit(doubled, doubled.origin)
+    with pytest.raises(ae.ParameterError, match="max_change = 0 must be positive"):
+        doubled_orbit(asymmetric, doubled.origin, max_change=0)

@@ -136,6 +136,39 @@ def test_continue_command_json(capsys):
         assert max(abs(complex(*m)) for m in p["multipliers"]) == pytest.approx(1.0, abs=1e-6)  # the trivial one
 
 
+def test_continue_command_switches_to_the_period_doubled_branch(capsys):
+    # the cycles about the rest point outside the band (--about rest) down to their fold and back up through
+    # the period doubling (78.13 ft/s, verified by time marching in test_basins.py), and the branch of twice
+    # the period switched there
+    assert main(["continue", "fung-bridge-freeplay", "--about", "rest", "--switch-branches", "--points", "34",
+                 "--marched", "0", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["period_multiple"] == [1, 2]
+    single, doubled = out["branches"]
+    origin = out["origin"][1]
+    assert out["origin"][0] is None and origin["branch"] == 0
+    pd = out["bifurcations"][0][origin["bifurcation"]]
+    assert pd["kind"] == "period_doubling" and origin["speed"] == pd["parameter"]
+    assert pd["parameter"] == pytest.approx(78.13, abs=0.01)
+    # the doubled branch leaves the point (its first cycle within 0.01 ft/s, the switch's 1e-4 of the
+    # speed), stable, at twice the period of the single cycles there, interpolated between the branch points
+    # on either side (5.9 ft/s apart): 1e-3
+    first = doubled[0]
+    assert 0 < first["speed"] - pd["parameter"] < 0.01 and first["stable"] is True
+    k = pd["index"]  # the single branch's points on either side of the point
+    a, b = single[k], single[k + 1]
+    period = np.interp(pd["parameter"], *zip(*sorted([(a["speed"], a["period"]), (b["speed"], b["period"])])))
+    assert first["period"] == pytest.approx(2 * period, rel=1e-3)
+    assert first["frequency_hz"] == pytest.approx(1 / first["period"])
+    # its own events: it doubles again (at 86.44 ft/s, test_basins.py)
+    assert any(b["kind"] == "period_doubling" and 86.0 < b["parameter"] < 87.0 for b in out["bifurcations"][1])
+
+
+def test_continue_command_about_rest_needs_a_band(capsys):
+    assert main(["continue", "hodges-pierce", "--about", "rest"]) == 2
+    assert "--about rest" in capsys.readouterr().err
+
+
 def test_continue_command_refuses_a_case_without_flutter(capsys):
     assert main(["continue", "freeplay-oscillator", "--speeds", "1:10"]) == 2
     assert "error" in capsys.readouterr().err

@@ -9,7 +9,9 @@ the branch reports folds, period doubling, torus bifurcations and grazing of
 band edges, and :func:`plot_bifurcation_diagram` draws it (with the time
 histories of :func:`time_marched_points` over it). :func:`basin_map`
 tells over initial values and speeds which attractor (rest, which cycle,
-divergence) a start falls into.
+divergence) a start falls into. At a period doubling, :func:`switch_branch`
+starts the branch of cycles of twice the period and continues it
+(:func:`period_doubling_cascade`: at the doublings of those too).
 """
 
 from .basins import basin_map, plot_basin_map
@@ -18,8 +20,9 @@ from .continuation import (Bifurcation, Branch, HopfPoint, Parameter, continue_b
 from .diagram import plot_bifurcation_diagram, time_marched_points
 from .propagation import ExactFlow, FlowResult, VariationalFlow, flow_for
 from .shooting import PeriodicOrbit, Shooting, cycle_guess, find_cycle, floquet_multipliers, nontrivial
+from .switching import doubled_orbit, flip_vector, period_doubling_cascade, switch_branch
 
 __all__ = ["basin_map", "plot_basin_map", "Bifurcation", "Branch", "ExactFlow", "FlowResult", "HopfPoint", "Parameter", "PeriodicOrbit",
-           "Shooting", "VariationalFlow", "continue_branch", "cycle_guess", "find_cycle", "floquet_multipliers",
-           "flow_for", "hopf_kind", "hopf_orbit", "hopf_point", "nontrivial", "plot_bifurcation_diagram",
-           "rest_point", "time_marched_points"]
+           "Shooting", "VariationalFlow", "continue_branch", "cycle_guess", "doubled_orbit", "find_cycle",
+           "flip_vector", "floquet_multipliers", "flow_for", "hopf_kind", "hopf_orbit", "hopf_point", "nontrivial", "period_doubling_cascade",
+           "plot_bifurcation_diagram", "rest_point", "switch_branch", "time_marched_points"]

@@ -82,8 +82,9 @@ class _Problem:
 
     RATE_STEP = 1e-4  # relative step of the mode matrices' central difference
 
-    def __init__(self, parameter, phase, flow_options):
+    def __init__(self, parameter, phase, flow_options, period_multiple=1):
         self.parameter, self.phase, self.flow_options = parameter, phase, flow_options
+        self.period_multiple = period_multiple
         self._cache = {}
         self._rates = {}
 
@@ -94,6 +95,11 @@ class _Problem:
                 self._cache.pop(next(iter(self._cache)))
             hit = self._cache[p] = Shooting(self.parameter.system_at(p), phase=self.phase, **self.flow_options)
         return hit
+
+    def orbit(self, z):
+        """The orbit at a converged point z = (y0, T, p)."""
+        p = float(z[-1])
+        return orbit_at(self.shooting(p), z[:-2], z[-2], p, self.period_multiple)
 
     def matrix_rate(self, p):
         """``mode key -> (dA/dp, dc/dp)`` at p, by central differences of the mode matrices; refuses
@@ -148,6 +154,10 @@ class Bifurcation:
         The branch point after which it lies.
     multiplier : complex, optional
         The multiplier that crosses the unit circle.
+    orbit : PeriodicOrbit, optional
+        The orbit at the located point (None when it was interpolated); a
+        period doubling's is where :func:`~aeroelastic.periodic.switch_branch`
+        starts the branch of twice the period.
     """
 
     kind: str
@@ -155,6 +165,7 @@ class Bifurcation:
     amplitude: dict
     index: int
     multiplier: complex | None = None
+    orbit: object = field(default=None, repr=False, compare=False)
 
     def to_dict(self):
         out = {"kind": self.kind, "parameter": self.parameter, "amplitude": self.amplitude, "index": self.index}
@@ -177,6 +188,11 @@ class Branch:
     bifurcations : list of Bifurcation
     stop : str
         Why the continuation ended.
+    period_multiple : int
+        1 for a branch from a Hopf point or a time-marched cycle; 2 for the
+        branch switched at a period doubling of it, 4 at one of that, ...
+    origin : Bifurcation, optional
+        The period doubling the branch was switched from.
     """
 
     parameter: str
@@ -184,6 +200,8 @@ class Branch:
     values: np.ndarray
     bifurcations: list = field(default_factory=list)
     stop: str = ""
+    period_multiple: int = 1
+    origin: Bifurcation | None = None
 
     @property
     def stable(self):
@@ -219,6 +237,7 @@ class Branch:
             system = par.system_at(value)
             orbit = find_cycle(system, a.state + f * (b.state - a.state), a.period + f * (b.period - a.period),
                                phase=a.phase, **flow_options)
+            orbit.period_multiple = self.period_multiple
             # between two points of different stability the orbit's own multipliers say which side it is on
             if stable is None or orbit.is_stable() == stable:
                 return orbit
@@ -226,12 +245,12 @@ class Branch:
         raise AnalysisError(f"no {kind}part of the branch spans {self.parameter} = {value:g}")
 
     def points(self):
-        """The branch as JSON-able points (see the ``continue`` command)."""
+        """The branch as JSON-able points (see the ``continue`` command), each with its ``period``
+        (time unit)."""
         out = []
         for value, orbit in zip(self.values, self.orbits):
             d = orbit.to_dict()
             d["speed" if self.parameter == "speed" else "parameter"] = float(value)
-            d.pop("period", None)
             out.append(d)
         return out
 
@@ -273,7 +292,7 @@ def continue_branch(start, *, parameter="speed", bounds=None, step=None, max_ste
     system = start.system
     par = Parameter(system, parameter)
     phase = phase or start.phase
-    problem = _Problem(par, phase, flow_options)
+    problem = _Problem(par, phase, flow_options, start.period_multiple)
     ns = system.n_states
     step = 0.02 if step is None else float(step)
     max_step = 0.2 if max_step is None else float(max_step)
@@ -286,13 +305,13 @@ def continue_branch(start, *, parameter="speed", bounds=None, step=None, max_ste
     tangent = _tangent(J, scale, None)
     away = getattr(start, "away", None)
     if away is not None and direction is None:
-        # orient by the amplitude of the phase coordinate: away from the Hopf end
+        # orient by the amplitude of the phase coordinate about the orbit's centre: away from the Hopf end
         i = system.state_index(phase)
-        if np.sign(tangent[i] * start.state[i]) != away:
+        if np.sign(tangent[i] * (start.state[i] - start.center[i])) != away:
             tangent = -tangent
     elif (direction or 1) * tangent[-1] < 0:
         tangent = -tangent
-    orbits = [orbit_at(problem.shooting(par.value), start.state, start.period, par.value)]
+    orbits = [problem.orbit(x)]
     xs, tangents = [x], [tangent]
     stop = "max_points"
     ds = step
@@ -316,7 +335,7 @@ def continue_branch(start, *, parameter="speed", bounds=None, step=None, max_ste
         steps.append((x, tangent, scale, residual_scale, ds))
         x, tangent = z, _tangent(J, scale, tangent)
         p = float(x[-1])
-        orbit = orbit_at(problem.shooting(p), x[:ns], x[ns], p)
+        orbit = problem.orbit(x)
         if orbit.is_equilibrium():
             steps.pop()
             stop = "the cycle shrank to an equilibrium"
@@ -343,7 +362,7 @@ def continue_branch(start, *, parameter="speed", bounds=None, step=None, max_ste
             stop = "max_amplitude"
             break
     values = np.array([float(v[-1]) for v in xs])
-    branch = Branch(parameter, orbits, values, stop=stop)
+    branch = Branch(parameter, orbits, values, stop=stop, period_multiple=start.period_multiple)
     branch.bifurcations = _bifurcations(branch, np.array(tangents), problem, steps, tol)
     return branch
 
@@ -379,7 +398,7 @@ def _locate(problem, step, tol, measure, f_a, f_b):
         except AnalysisError:
             return best
         p = float(z[-1])
-        orbit = orbit_at(problem.shooting(p), z[:-2], z[-2], p)
+        orbit = problem.orbit(z)
         f = measure(z, J, orbit, tangent, scale)
         best = (p, orbit)
         if f == 0.0 or abs(hi - lo) < 1e-6 * ds:
@@ -417,10 +436,11 @@ def _bifurcations(branch, tangents, problem, steps, tol):
             a, b = orbits[i].amplitudes(), orbits[i + 1].amplitudes()
             p = values[i] + f_fallback * (values[i + 1] - values[i])
             amp = _interpolate(a, b, f_fallback)
+            orbit = None
         else:
             p, orbit = located
             amp = {k: float(v) for k, v in orbit.amplitudes().items()}
-        out.append(Bifurcation(kind, float(p), amp, i, mu))
+        out.append(Bifurcation(kind, float(p), amp, i, mu, orbit))
 
     def fold_measure(z, J, orbit, tangent, scale):
         return _tangent(J, scale, tangent)[-1]
@@ -549,7 +569,7 @@ def hopf_orbit(system, hopf, amplitude, *, center=None, phase=None, tol=1e-10, *
     -------
     PeriodicOrbit
         With ``away``: the sign of the amplitude's change away from the Hopf
-        end of the branch (+1 small-amplitude start, -1 large).
+        end of the branch (+1 small-amplitude start, -1 large), and ``center``.
     """
     sys0 = system.at(speed=hopf.speed)
     shooting = Shooting(sys0, phase=phase, **flow_options)
@@ -582,7 +602,7 @@ def hopf_orbit(system, hopf, amplitude, *, center=None, phase=None, tol=1e-10, *
         raise AnalysisError("the orbit near the Hopf point collapsed to an equilibrium: change the amplitude")
     bands = system.bands()
     large = any(amplitude > 2 * max(abs(lo), abs(hi)) for lo, hi in bands.values())
-    orbit.away = -1 if large else 1
+    orbit.away, orbit.center = (-1 if large else 1), center
     return orbit
 
 

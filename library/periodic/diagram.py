@@ -6,6 +6,11 @@ import math
 import numpy as np
 
 from ..plotting import axes_or_new, unit_label
+from ..units import SYSTEMS
+
+
+# branches of period 2, 4, 8, 16 ... times that of the branch they leave (period 1 is blue)
+MULTIPLE_COLORS = ("tab:cyan", "tab:olive", "tab:brown", "tab:pink", "tab:gray")
 
 
 def plot_bifurcation_diagram(branches, coordinate, *, ax=None, hopf=None, marched=None, describing=None,
@@ -15,6 +20,9 @@ def plot_bifurcation_diagram(branches, coordinate, *, ax=None, hopf=None, marche
     Parameters
     ----------
     branches : list of Branch
+        A branch switched at a period doubling (``period_multiple`` 2, 4, ...)
+        is drawn from that point in its own colour, its legend giving the
+        multiple and the range of its period.
     coordinate : str
         The coordinate whose amplitude is drawn.
     ax : matplotlib axes, optional
@@ -40,16 +48,27 @@ def plot_bifurcation_diagram(branches, coordinate, *, ax=None, hopf=None, marche
     quantity = system.quantity(i)
     scale = math.degrees(1.0) if quantity == "rotation" and degrees else 1.0
     labelled = set()
+    time_unit = SYSTEMS.get(system.units or "", {}).get("time", "time unit")
     for branch in branches:
         amps = branch.amplitudes(name) * scale
+        values = branch.values
         stable = branch.stable
+        multiple = branch.period_multiple
+        color = MULTIPLE_COLORS[(int(math.log2(multiple)) - 1) % len(MULTIPLE_COLORS)] if multiple > 1 else "tab:blue"
+        if branch.origin is not None:  # drawn from the period doubling it leaves
+            amps = np.insert(amps, 0, branch.origin.amplitude[name] * scale)
+            values = np.insert(values, 0, branch.origin.parameter)
+            stable = np.insert(stable, 0, stable[0])
         start = 0
         for k in range(1, len(stable) + 1):
             if k == len(stable) or stable[k] != stable[start]:
                 kind = "stable cycles" if stable[start] else "unstable cycles"
+                if multiple > 1:
+                    periods = [o.period for o in branch.orbits]
+                    kind = (f"period {multiple}: {kind} ({min(periods):.4g}-{max(periods):.4g} {time_unit})")
                 stop = min(k + 1, len(stable))  # joined to the next point so the branch has no gap
-                ax.plot(branch.values[start:stop], amps[start:stop], "-" if stable[start] else "--",
-                        color="tab:blue", lw=1.6, label=None if kind in labelled else kind)
+                ax.plot(values[start:stop], amps[start:stop], "-" if stable[start] else "--",
+                        color=color, lw=1.6 if multiple == 1 else 1.2, label=None if kind in labelled else kind)
                 labelled.add(kind)
                 start = k
         for b in branch.bifurcations:
@@ -68,11 +87,9 @@ def plot_bifurcation_diagram(branches, coordinate, *, ax=None, hopf=None, marche
     if marched:
         pts = np.array([(p, a * scale) for p, a in marched], dtype=float)
         ax.plot(pts[:, 0], pts[:, 1], "k.", ms=7, label="time marching")
-    if hopf is not None:
-        ax.axvline(hopf.speed, color="k", ls=":", lw=0.8, label=f"Hopf (linear flutter) {hopf.speed:.5g}")
-    from ..units import SYSTEMS
-
     speed = SYSTEMS.get(speed_unit or "", {}).get("speed", "speed unit")
+    if hopf is not None:
+        ax.axvline(hopf.speed, color="k", ls=":", lw=0.8, label=f"Hopf (linear flutter) {hopf.speed:.5g} {speed}")
     ax.set_xlabel(parameter_label or f"airspeed [{speed}]")
     ax.set_ylabel(f"{name} amplitude [{unit_label(quantity, system.units, degrees=degrees)}]")
     ax.set_title(f"{system.name}: branches of limit cycles", fontsize="medium")

@@ -103,13 +103,18 @@ class PeriodicOrbit:
         The switches along one period (time, component index, mode before, after).
     parameter : float, optional
         The continuation parameter's value (the airspeed unless stated).
+    period_multiple : int
+        How many oscillations of the branch it was switched from the period
+        holds (1, or 2, 4, ... along a period-doubling cascade); the record
+        of :meth:`orbit` has ``RECORD`` samples for each.
     """
 
-    def __init__(self, system, state, period, monodromy, switches, *, phase, flow, parameter=None):
+    def __init__(self, system, state, period, monodromy, switches, *, phase, flow, parameter=None,
+                 period_multiple=1):
         self.system, self.state, self.period = system, np.asarray(state, dtype=float), float(period)
         self.monodromy, self.switches, self.phase = monodromy, switches, phase
         self.multipliers = floquet_multipliers(monodromy)
-        self.parameter = parameter
+        self.parameter, self.period_multiple = parameter, int(period_multiple)
         self._flow = flow
         self._record = None
 
@@ -138,8 +143,10 @@ class PeriodicOrbit:
         a neutral orbit (a conservative system) is not stable."""
         return self.max_multiplier < 1.0 - tol
 
-    def orbit(self, samples=RECORD):
-        """(t, Y) along one period (at least ``samples`` points, and at each switch)."""
+    def orbit(self, samples=None):
+        """(t, Y) along one period (at least ``samples`` points, default ``RECORD`` per
+        ``period_multiple``, and at each switch)."""
+        samples = RECORD * self.period_multiple if samples is None else samples
         if self._record is None or self._record[1].shape[0] < samples:
             out = self._flow.flow(self.state, self.period, record=samples, sensitivity=False)
             self._record = (out.t, out.samples)
@@ -336,11 +343,11 @@ def find_cycle(system, state, period, *, phase=None, fixed=None, tol=1e-10, max_
     return orbit
 
 
-def orbit_at(problem, y0, T, parameter=None):
+def orbit_at(problem, y0, T, parameter=None, period_multiple=1):
     """The :class:`PeriodicOrbit` through a converged (y0, T) of a shooting problem."""
     out = problem.flow.flow(y0, T)
     return PeriodicOrbit(problem.system, y0, T, out.monodromy, out.switches, phase=problem.phase,
-                         flow=problem.flow, parameter=parameter)
+                         flow=problem.flow, parameter=parameter, period_multiple=period_multiple)
 
 
 def _state_scale(system, y0):
