@@ -85,7 +85,8 @@ def default_solver(system, method=None, linear_solver=None):
 
 def simulate(system, t_end, initial=None, *, t_start=0.0, solver=None, method=None, rtol=1e-8,
              atol=None, max_step=None, t_eval=None, n_output=None, mode=None, max_events=100000,
-             min_dwell=None, max_rapid_events=50, limits=None, progress=None, linear_solver=None):
+             min_dwell=None, max_rapid_events=50, limits=None, progress=None, linear_solver=None,
+             compiled=None):
     """Integrate a :class:`CompiledSystem`; see :meth:`CompiledSystem.simulate`.
 
     Parameters
@@ -138,7 +139,18 @@ def simulate(system, t_end, initial=None, *, t_start=0.0, solver=None, method=No
         Called as ``progress(t)`` after each segment.
     linear_solver : {"dense", "gmres"}, optional
         CVODE's linear solver in its Newton iteration (default: by the
-        number of states, see :mod:`aeroelastic.solvers.cvode`).
+        number of states, see :mod:`aeroelastic.solvers.cvode`); with compiled
+        callbacks also "fixedpoint" (no linear solver: the corrector iterated
+        on the right-hand side alone, for a non-stiff model).
+    compiled : bool, optional
+        Compiled kernels or plain Python: for CVODE, numba C callbacks driving
+        the SUNDIALS library directly (:mod:`aeroelastic.solvers.cvode_compiled`:
+        no Python runs inside a step; modes y' = A y + c only) or
+        scikit-sundae's Python callbacks (False); for the exact propagator its
+        numba loop or the numpy path. Default: compiled where it applies and
+        numba is importable (and the environment variable
+        ``AEROELASTIC_NUMBA`` is not 0); True where it does not apply is a
+        :class:`ParameterError` saying why.
 
     Raises
     ------
@@ -159,7 +171,7 @@ def simulate(system, t_end, initial=None, *, t_start=0.0, solver=None, method=No
     run = _Member(system, t_end, initial, t_start=t_start, solver=solver, method=method, rtol=rtol, atol=atol,
                   max_step=max_step, t_eval=t_eval, n_output=n_output, mode=mode, max_events=max_events,
                   min_dwell=min_dwell, max_rapid_events=max_rapid_events, limits=limits, progress=progress,
-                  linear_solver=linear_solver)
+                  linear_solver=linear_solver, compiled=compiled)
     while not run.done:
         try:
             seg = run.backend.segment(*run.request())
@@ -260,7 +272,8 @@ class _Member:
 
     def __init__(self, system, t_end, initial, *, t_start, solver=None, method=None, rtol=1e-8, atol=None,
                  max_step=None, t_eval=None, n_output=None, mode=None, max_events=100000, min_dwell=None,
-                 max_rapid_events=50, limits=None, progress=None, linear_solver=None, shared=None):
+                 max_rapid_events=50, limits=None, progress=None, linear_solver=None, compiled=None,
+                 shared=None):
         t_start = finite_scalar(t_start, "t_start")
         t_end = finite_scalar(t_end, "t_end")
         if t_end <= t_start:
@@ -306,8 +319,12 @@ class _Member:
             if solver != "cvode":
                 raise ParameterError(f"linear_solver applies to solver='cvode' only, not {solver!r}")
             extra["linear_solver"] = linear_solver
+        if compiled is not None:
+            if solver not in ("cvode", "exact"):
+                raise ParameterError(f"compiled applies to solver='cvode' or 'exact', not {solver!r}")
+            extra["compiled"] = bool(compiled)
         share = shared is not None and backend_class.shared
-        tag = (id(system), solver, max_step, t_end - t_start, repr(sorted((limits or {}).items())))
+        tag = (id(system), solver, max_step, t_end - t_start, repr(sorted((limits or {}).items())), compiled)
         if share and tag in shared:
             self.backend, self.bounds = shared[tag]
         else:

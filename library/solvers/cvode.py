@@ -16,6 +16,7 @@ Two choices are made from the model unless the user makes them:
 import numpy as np
 
 from ..errors import ParameterError
+from . import cvode_compiled
 from .sundials import SundialsBackend, sundials_events
 
 #: Stiffness ratio from which CVODE's default method is BDF instead of Adams.
@@ -30,6 +31,12 @@ STIFF_RATIO = 1.0e4
 #: of tests/models.py, 4 lags a mode: dense is 7 x faster at 48 states, the two
 #: are even near 150, GMRES is 4 x faster at 300).
 KRYLOV_STATES = 200
+
+#: :data:`KRYLOV_STATES` with compiled callbacks, where a call costs a matrix-vector product and the dense LU's
+#: O(n^3) setups (several a segment: CVODE sets up again as the step size changes) are what a step costs more: at
+#: 48 states BDF with GMRES took 0.032 s against 0.045 s dense for the same switch times, at 150 states 0.10
+#: against 0.22 s; Fig. 2's 6 states are even.
+COMPILED_KRYLOV_STATES = 40
 
 #: Krylov basis size of GMRES (SUNDIALS' default 5 stalls on the lightly
 #: damped modes of a flutter model).
@@ -66,17 +73,48 @@ class CvodeBackend(SundialsBackend):
     hint = "; try a smaller max_step or looser tolerances, or check the model for divergence"
 
     def __init__(self, system, limits, *, rtol, atol, max_step, span, method=None, linear_solver=None,
-                 max_num_steps=100000):
-        import sksundae
-
+                 max_num_steps=100000, compiled=None):
         super().__init__(system, limits)
         if method in (None, "auto"):
             method = "BDF" if stiffness_ratio(system) >= STIFF_RATIO else "Adams"
+        self._engine = None
+        if compiled is None:
+            compiled = False  # the compiled callbacks are chosen explicitly (compiled=True) until made the default
+        if compiled:
+            why = cvode_compiled.applies(system, limits)
+            if why is None:
+                ok, why = cvode_compiled.available()
+            if why:
+                raise ParameterError(f"compiled CVODE callbacks cannot integrate {system.name!r}: {why}; "
+                                     "use compiled=False (scikit-sundae's Python callbacks)")
+            self._compiled(system, limits, method, rtol, atol, max_step, max_num_steps, linear_solver)
+            return
+        self._python(system, limits, method, rtol, atol, max_step, max_num_steps, linear_solver)
+
+    def _compiled(self, system, limits, method, rtol, atol, max_step, max_num_steps, linear_solver):
+        if linear_solver is None and method == "Adams":
+            linear_solver = "fixedpoint"
+        elif linear_solver is None:
+            linear_solver = "gmres" if system.n_states >= COMPILED_KRYLOV_STATES else "dense"
+        if linear_solver not in LINEAR_SOLVERS + ("fixedpoint",):
+            raise ParameterError(f"linear_solver = {linear_solver!r}: use one of {', '.join(LINEAR_SOLVERS)} "
+                                 "or fixedpoint")
+        self.method, self.linear_solver, self.callbacks = method, linear_solver, "compiled"
+        self._buffers, self._limits = {}, limits
+        self._engine = cvode_compiled.CompiledCvode(
+            system.n_states, system.switching.n_guards + limits.n, method=method, rtol=rtol, atol=atol,
+            max_step=max_step, max_num_steps=max_num_steps, linear_solver=linear_solver, krylov_dim=KRYLOV_DIM)
+
+    def _python(self, system, limits, method, rtol, atol, max_step, max_num_steps, linear_solver):
+        import sksundae
+
         if linear_solver is None:
             linear_solver = "gmres" if system.n_states >= KRYLOV_STATES else "dense"
         if linear_solver not in LINEAR_SOLVERS:
-            raise ParameterError(f"linear_solver = {linear_solver!r}: use one of {', '.join(LINEAR_SOLVERS)}")
-        self.method, self.linear_solver = method, linear_solver
+            raise ParameterError(f"linear_solver = {linear_solver!r}: use one of {', '.join(LINEAR_SOLVERS)}"
+                                 + (" (fixed-point iteration needs the compiled callbacks)"
+                                    if linear_solver == "fixedpoint" else ""))
+        self.method, self.linear_solver, self.callbacks = method, linear_solver, "python"
         mode, last_t = self._mode, self._last_t
         nonlinear = bool(system._nonlinear)
 
@@ -112,4 +150,15 @@ class CvodeBackend(SundialsBackend):
         self._solver = sksundae.cvode.CVODE(rhs, **options)
 
     def _solve(self, tspan, y0):
-        return self._solver.solve(tspan, y0)
+        if self._engine is None:
+            return self._solver.solve(tspan, y0)
+        buffer = self._buffers.get(self._mode.key)
+        if buffer is None:
+            buffer = self._buffers[self._mode.key] = self._mode_buffer(self._mode)
+        cvode_compiled.set_shift(buffer, self._start.shift)
+        return self._engine.solve(buffer, tspan, y0)
+
+    def _mode_buffer(self, mode):
+        n, ng = self._mode.system.n_states, self._mode.system.switching.n_guards
+        G, g0 = mode.guards if mode.guards is not None else (np.zeros((ng, n)), np.zeros(ng))
+        return cvode_compiled.mode_buffer(mode.A, mode.c, G, g0, self._limits.index, self._limits.bound)
