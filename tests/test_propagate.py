@@ -7,7 +7,7 @@ import scipy.linalg
 
 import aeroelastic as ae
 from aeroelastic.casefile import load_case
-from aeroelastic.components import LinearSpring, Mass, Preload
+from aeroelastic.components import FreeplaySpring, LinearSpring, Mass, ModalStructure, Preload
 from aeroelastic.solvers.propagate import Propagator
 from models import chain
 
@@ -119,3 +119,52 @@ def test_long_steps_give_the_same_switch_times(compiled):
     _, coarse = run_all(system, y0, 5.0, compiled=compiled, step=0.2)
     assert len(fine) == len(coarse) == 55
     np.testing.assert_allclose(coarse, fine, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("compiled", PATHS)
+def test_a_graze_between_two_samples_with_an_extremum_of_each_sign_is_found(compiled):
+    # x = X sin(w t) against the bound (1 - 1e-6) X, sampled every 0.9 periods: the first interval holds the
+    # peak (above the bound for 2 sqrt(2e-6)/w = 2.8e-4 s) and the trough, the guard's samples are both positive
+    # and its rates at them of the same sign, so neither the samples nor their slopes show it; the bound of the
+    # guard's fourth derivative over the step does. The crossing is at asin(1 - 1e-6)/w, found to round-off
+    # amplified by the shallow slope there (sqrt(2e-6) of the peak's): 1e-11 relative (measured 5e-14).
+    # Touching the bound exactly (a tangency: the guard's minimum is zero to round-off) does not switch, and
+    # neither does a bound 1e-3 above the peak.
+    system = spring_mass(k=100.0)
+    w, X = 10.0, 0.02
+    y0 = np.array([0.0, X * w])
+    step = 0.9 * 2 * np.pi / w
+    for margin, crossed in ((1e-6, True), (0.0, False), (-1e-3, False)):
+        bounds = (np.array([0]), np.array([(1 - margin) * X]))
+        run = Propagator(system, bounds, span=5.0, step=step, compiled=compiled).run(0.0, y0, (), 5.0)
+        if crossed:
+            assert run.outcome == "exceeded" and list(run.slots) == [0]
+            assert run.t[-1] == pytest.approx(np.arcsin(1 - margin) / w, rel=1e-11)
+        else:
+            assert run.outcome == "done" and run.t[-1] == 5.0
+
+
+@pytest.mark.parametrize("compiled", PATHS)
+def test_an_excursion_past_the_edge_shorter_than_a_sample_gives_both_switches(compiled):
+    # a mass (2 kg) on a spring of 50 N/m (w1 = 5 rad/s) with a stop of 800 N/m beyond +-0.01 m, undamped,
+    # from the centre at the speed that carries it 1e-6 of the band past the edge: it enters the stop at
+    # t1 = asin(d/X)/w1 and the stiffer mode (w2 = sqrt(850/2)) turns it back after
+    # tau = 2 atan(v_e/(w2 |u*|))/w2, v_e the entry speed and u* = -k1 d/(k1 + k2) the stop's equilibrium
+    # (5.7e-4 s, against samples of 0.3 s, the longest the stiff mode's series allows). Both switches fall
+    # inside one sample interval of the band's mode, at the closed-form times to round-off over the
+    # shallow entry: 1e-12 s (measured 2e-13 s at the default step)
+    m, k1, k2, d, eps = 2.0, 50.0, 800.0, 0.01, 1e-6
+    g = ae.SystemGraph("graze", units="SI")
+    body = g.add(ModalStructure("body", coordinates=["x"], mass=[[m]], stiffness=[[k1]], damping=[[0.0]],
+                                quantities=["displacement"]))
+    stop = g.add(FreeplaySpring("stop", stiffness=k2, half_width=d, quantity="displacement"))
+    g.connect(stop.flange_a, g.ground)
+    g.connect(stop.flange_b, body.port["x"])
+    system = g.compile()
+    w1, w2, X = np.sqrt(k1 / m), np.sqrt((k1 + k2) / m), d * (1 + eps)
+    t1 = np.arcsin(d / X) / w1
+    tau = 2 * np.arctan(w1 * np.sqrt(X**2 - d**2) / (w2 * k1 * d / (k1 + k2))) / w2
+    y0 = np.array([0.0, X * w1])
+    for step in (None, 0.3):
+        _, times = run_all(system, y0, 1.0, compiled=compiled, step=step)
+        np.testing.assert_allclose(times[:2], [t1, t1 + tau], rtol=0, atol=1e-12)

@@ -38,10 +38,13 @@ class ExactBackend(Backend):
         each mode's fastest oscillation (decays, as aerodynamic lags, are exact
         in the exponential and do not set it), at most 1/200 of the span, and
         halved where the Taylor series over a step would lose digits
-        (:meth:`~aeroelastic.solvers.propagate.ModeTable._sampling_step`). A guard
-        that dips below zero between two samples is found from its time
-        derivatives at them; one that starts on its surface, rises and falls
-        back within a step (a short bounce) from the trajectory's series.
+        (:meth:`~aeroelastic.solvers.propagate.ModeTable._sampling_step`). It sets
+        the record's density when no output times are given, not what is found:
+        a guard that dips below zero and back between two samples, or starts on
+        its surface and falls back within a step (a short bounce), is found at
+        any step from a bound of the guard's derivatives over the step
+        (:mod:`~aeroelastic.solvers.propagate`), so a long step is safe for a
+        study of switch times.
     compiled : bool, optional
         numba (True) or the plain numpy path (False); default numba when it is
         importable and the environment variable ``AEROELASTIC_NUMBA`` is not 0.

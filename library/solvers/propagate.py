@@ -15,15 +15,20 @@ whose root a Newton iteration, kept inside a bracket and falling back to
 bisection, finds to round-off; its derivative is exact. The state at the switch
 is the same series.
 
-Two cases would be missed by looking at the signs at the samples only:
-
-* a guard that falls and recovers within one step: the guard's time
-  derivative, ``G (A y + c)``, is known at every sample; a minimum between two
-  positive samples (the derivative going from negative to positive) is
-  located and its value checked;
-* a guard the loop has just switched onto starts at zero and rises; its return
-  to zero (a short bounce, as the ever shorter bounces of a contact) is the
-  root of the series divided by s, which has no root at the start.
+Crossings cannot be missed between samples, whatever the step: over a step
+the guard is an exact exponential-polynomial, whose values and rates at both
+samples give its cubic Hermite interpolant, within M h^4 / 384 of it for M a
+bound of its fourth derivative over the step (from the rates at the step's
+start and a norm bound of the higher ones, :meth:`ModeTable._derivative_bounds`;
+a few products of a guard's row with the state). Only a step where the
+interpolant so widened reaches zero, or where a guard changes sign, is looked
+at on the trajectory's series: :func:`first_root` subdivides it until each
+piece is cleared by the same bound or holds one root, and returns the first.
+A guard the loop has just switched onto starts at zero and rises; its return
+to zero (a short bounce, as the ever shorter bounces of a contact) is the same
+test on the series divided by s. A dip that stays within round-off of the
+surface (by 1e-12 (1 + |g0|), g0 the guard's offset) is a graze and does not
+switch, at any step: a tangency is decided the same way at every sampling.
 
 The switch itself is resolved here as :func:`aeroelastic.simulation._resolve`
 does (transitions, the velocity projection of a constrained mode, the new
@@ -45,9 +50,13 @@ from ..errors import ParameterError, SolverError
 #: Return codes of :func:`run`.
 DONE, SWITCH, EXCEEDED, OUT_FULL, EVENTS_FULL, NO_SERIES = range(6)
 MAX_TERMS = 60
-#: Default sampling (:meth:`ModeTable._sampling_step`): samples per cycle of the fastest oscillation (10 moved
-#: results of tests/test_response.py), and the growth of the Taylor series' terms over a step allowed before it
-#: is halved (digits lost to their cancelling).
+#: Default sampling (:meth:`ModeTable._sampling_step`): samples per cycle of the fastest oscillation, and the
+#: growth of the Taylor series' terms over a step allowed before it is halved (digits lost to their cancelling).
+#: The crossings do not need 40 (they are found at any step); the record does: without requested output times the
+#: samples are the Solution's record, and the readings of it (classify's frequency, amplitude, growth) are a
+#: spline through them. At 10 a cycle the decay test's frequency read 1.6e-4 off and a marched cycle's amplitude
+#: 3.3e-4 low (2e-6 at 20) with every switch time unchanged to 1e-13 s, and the same readings of a dense record
+#: agreed to 1e-13.
 POINTS_PER_CYCLE = 40.0
 SERIES_GROWTH = 100.0
 _EPS = np.finfo(float).eps
@@ -166,14 +175,87 @@ def falling_root(a, K, first, lo, hi):
         s = nxt
     return s
 
-def minimum(a, K, lo, hi):
-    """Minimum of p over [lo, hi] with p'(lo) < 0 < p'(hi): the root of p'
-    (rising), by the same safeguarded Newton on the derivative's series."""
-    b = np.empty(K)
-    for k in range(1, K):
-        b[k - 1] = -k * a[k]  # -p' is falling through its root
-    b[K - 1] = 0.0
-    return falling_root(b, K - 1, 0, lo, hi)
+def hermite(p0, p1, m0, m1):
+    """(minimum, largest slope) over u in [0, 1] of the cubic with values p0, p1
+    and slopes m0, m1 at u = 0, 1 (Hermite's interpolant)."""
+    c2 = 3.0 * (p1 - p0) - 2.0 * m0 - m1
+    c3 = 2.0 * (p0 - p1) + m0 + m1
+    low = min(p0, p1)
+    # H' = m0 + 2 c2 u + 3 c3 u^2: its roots in (0, 1) are H's extrema
+    if c3 != 0.0:
+        disc = c2 * c2 - 3.0 * c3 * m0
+        if disc >= 0.0:
+            root = np.sqrt(disc)
+            for u in ((-c2 + root) / (3.0 * c3), (-c2 - root) / (3.0 * c3)):
+                if 0.0 < u < 1.0:
+                    low = min(low, p0 + u * (m0 + u * (c2 + u * c3)))
+    elif c2 != 0.0:
+        u = -m0 / (2.0 * c2)
+        if 0.0 < u < 1.0:
+            low = min(low, p0 + u * (m0 + u * c2))
+    steep = max(m0, m1)
+    if c3 < 0.0:  # H' is concave: its largest value may be inside
+        u = -c2 / (3.0 * c3)
+        if 0.0 < u < 1.0:
+            steep = max(steep, m0 + u * (2.0 * c2 + 3.0 * c3 * u))
+    return low, steep
+
+def first_root(a, K, first, end, tol, at_end, stack):
+    """First root in (0, end] of p (see poly), p(0) > -tol, where p falls below
+    -tol (or, when ``at_end``, to p(end) <= 0); 2.0 when it stays above.
+
+    Rigorous up to round-off: over a piece of width w, the cubic Hermite
+    interpolant of p and p' at the piece's ends is within M w^4 / 384 of p, and
+    its slope within sqrt(3) M w^4 / 216 of w p' (Birkhoff and Priver's
+    constants), M a bound of the fourth derivative of p on [0, end] from the
+    coefficients. A piece is cleared when the interpolant stays above -tol by
+    that margin; a piece that holds a sign change and whose interpolant falls
+    throughout by the slope's margin has one root, which falling_root finds; any
+    other piece is halved and the left half looked at first, so the root found
+    is the first. A dip that stays within round-off of -tol down to pieces of
+    1e-12 is a graze and does not switch."""
+    big = 0.0
+    scale = 1.0
+    for k in range(first + 4, K):
+        i = k - first
+        big += i * (i - 1) * (i - 2) * (i - 3) * abs(a[k]) * scale
+        scale *= end
+    p_lo, d_lo = poly(a, K, first, 0.0)
+    p_hi, d_hi = poly(a, K, first, end)
+    top = 0
+    stack[0, 0], stack[0, 1], stack[0, 2], stack[0, 3], stack[0, 4], stack[0, 5] = 0.0, end, p_lo, d_lo, p_hi, d_hi
+    for _ in range(400):
+        if top < 0:
+            return 2.0
+        lo, hi = stack[top, 0], stack[top, 1]
+        p_lo, d_lo, p_hi, d_hi = stack[top, 2], stack[top, 3], stack[top, 4], stack[top, 5]
+        top -= 1
+        w = hi - lo
+        margin = big * w ** 4
+        low, steep = hermite(p_lo, p_hi, w * d_lo, w * d_hi)
+        full = w <= 1e-12 * end or top + 3 > stack.shape[0]
+        if p_hi <= 0.0 if (at_end and hi == end) else p_hi < -tol:
+            if steep + margin * (np.sqrt(3.0) / 216.0) < 0.0 or full:
+                return falling_root(a, K, first, lo, hi)
+        elif low - margin / 384.0 > -tol or full:
+            continue  # cleared, or a graze within round-off of the surface
+        mid = 0.5 * (lo + hi)
+        p_mid, d_mid = poly(a, K, first, mid)
+        top += 1
+        stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3], stack[top, 4], stack[top, 5] = \
+            mid, hi, p_mid, d_mid, p_hi, d_hi
+        top += 1
+        stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3], stack[top, 4], stack[top, 5] = \
+            lo, mid, p_lo, d_lo, p_mid, d_mid
+    return 2.0  # 400 pieces without a decision: the guard hugs its surface (a graze within round-off)
+
+def derivative(Gd, m, j, k, y):
+    """Row k of guard j's derivative rows in mode m (ModeTable._derivative_bounds) at y."""
+    n = y.shape[0]
+    acc = Gd[m, j, k, n]
+    for i in range(n):
+        acc += Gd[m, j, k, i] * y[i]
+    return acc
 
 def evaluate(W, K, s, out):
     for i in range(W.shape[1]):
@@ -213,7 +295,7 @@ def violated(m, y, AT, c, G, g0, GA, Gc, look, ng, r, g, d1, d2, out):
             count += 1
     return count
 
-def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, settleT, has_settle,
+def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d, settleT, has_settle,
         trans, look, ng, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work):
     """Step from (t, y) in mode m to t_end. y is updated in place; returns
     (code, t, m, i_out, n_out, n_ev, n_fallen).
@@ -236,6 +318,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
     d1, d2 = work[8, :nslot], work[9, :nslot]
     root = work[10, :nslot]
     a = np.empty(MAX_TERMS)
+    stack = np.empty((64, 6))
     on = np.zeros(nslot, dtype=np.bool_)
     watch = np.zeros(nslot, dtype=np.int64)
     start = True
@@ -267,13 +350,35 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
             affine_t(PhiT[m], y, gam[m], y_new)
         affine(Gm, y_new, g0m, gn)
         affine(GAm, y_new, Gcm, dgn)
+        # which guards can fall within the step: a sign change; or samples both positive (or a guard that
+        # started on its surface, as p(s) / s), whose Hermite cubic over the step, widened by a bound of its
+        # fourth derivative over the step (ModeTable._derivative_bounds), reaches -tol. The bound is first the
+        # coarse one (from the state's size), then the one from the derivatives at the step's start.
         n_watch = 0
+        size = -1.0
         for j in range(nslot):
-            if on[j]:
-                suspect = gn[j] <= 0.0
-            else:
-                suspect = (g[j] > 0.0 and gn[j] <= 0.0) or (g[j] == 0.0 and gn[j] < 0.0) \
-                    or (g[j] > 0.0 and gn[j] > 0.0 and dg[j] < 0.0 and dgn[j] > 0.0)
+            fell = (g[j] > 0.0 and gn[j] <= 0.0) or (g[j] == 0.0 and gn[j] < 0.0)
+            suspect = fell or (on[j] and (last or gn[j] <= 0.0))
+            if not suspect and (on[j] or (g[j] > 0.0 and gn[j] > 0.0)):
+                if size < 0.0:
+                    size = inv_d[m, n]
+                    for i in range(n):
+                        size = max(size, abs(y[i]) * inv_d[m, i])
+                tol = 1e-12 * (1.0 + abs(g0m[j]))
+                if on[j]:
+                    # q = (g - g(0)) / s: q(0) = h g'(0), q'(0) = h^2 g''(0) / 2, q(1) = g(1) - g(0),
+                    # q'(1) = h g'(1) - q(1); its fourth derivative is at most a fifth of g's fifth
+                    rise = gn[j] - g[j]
+                    low = hermite(h * dg[j], rise, 0.5 * derivative(Gd, m, j, 0, y), h * dgn[j] - rise)[0]
+                    top = (abs(derivative(Gd, m, j, 2, y)) + Fb[m, j, 1] * size) / 5.0
+                    suspect = low - top / 384.0 <= -tol
+                else:
+                    low = hermite(g[j], gn[j], frac * h * dg[j], frac * h * dgn[j])[0]
+                    suspect = low - Fb[m, j, 0] * size * frac ** 4 / 384.0 <= -tol
+                    if suspect:
+                        top = abs(derivative(Gd, m, j, 1, y)) + abs(derivative(Gd, m, j, 2, y)) \
+                            + 0.5 * Fb[m, j, 1] * size
+                        suspect = low - top * frac ** 4 / 384.0 <= -tol
             if suspect:
                 watch[n_watch] = j
                 n_watch += 1
@@ -286,24 +391,13 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
             for w in range(n_watch):
                 j = watch[w]
                 coefficients(Gm, g0m, j, W, K, a)
-                root[j] = 2.0
-                if on[j]:
-                    # started on the surface, rising: the return is the root of p(s) / s
-                    if poly(a, K, 1, frac)[0] > 0.0:
-                        root[j] = frac  # at zero to the rounding of the two evaluations
-                    else:
-                        root[j] = falling_root(a, K, 1, 0.0, frac)
-                elif gn[j] <= 0.0 and not (g[j] == 0.0 and gn[j] == 0.0):
-                    if poly(a, K, 0, frac)[0] > 0.0:
-                        root[j] = frac
-                    else:
-                        root[j] = falling_root(a, K, 0, 0.0, frac)
-                else:
-                    # a minimum between two positive samples: does it reach zero beyond round-off? (a
-                    # motion that only touches the surface, at rest on it, goes on in its mode)
-                    s_min = minimum(a, K, 0.0, frac)
-                    if poly(a, K, 0, s_min)[0] < -1e-12 * (1.0 + abs(a[0]) + abs(a[1])):
-                        root[j] = falling_root(a, K, 0, 0.0, s_min)
+                tol = 1e-12 * (1.0 + abs(g0m[j]))
+                # started on the surface, rising: its return is a root of p(s) / s, which is not zero at the start
+                first = 1 if on[j] else 0
+                fell = gn[j] <= 0.0 and not (g[j] == 0.0 and gn[j] == 0.0)
+                root[j] = first_root(a, K, first, frac, tol, fell, stack)
+                if fell and root[j] > 1.0:
+                    root[j] = frac  # at zero to the rounding of the product and the series
                 s_first = min(s_first, root[j])
         t_next = t + frac * h if s_first > 1.0 else t + s_first * h
         # requested output times before the end of this step (or the switch)
@@ -388,7 +482,8 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
 
 
 
-def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, settleT,
+def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d,
+              settleT,
               has_settle, trans, look, ng, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen,
               W, work, code, n_out, n_ev, n_fallen):
     """:func:`run` for the members ``members`` of a batch sharing one mode
@@ -402,7 +497,7 @@ def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, ga
     alone through its switches, so its arithmetic is that of its own run."""
     for b in members:
         res = run(t[b], t_end[b], Y[b], M[b], t_out[b, :n_t_out[b]], i_out[b], every[b], H, PhiT, gam, AT, c, G,
-                  g0, GA, Gc, settleT, has_settle, trans, look, ng, out_t[b], out_y[b], ev_t[b], ev_slot[b],
+                  g0, GA, Gc, Gd, Fb, inv_d, settleT, has_settle, trans, look, ng, out_t[b], out_y[b], ev_t[b], ev_slot[b],
                   ev_from[b], ev_to[b], ev_group[b], counters[b:b + 1], fallen[b], W, work)
         code[b], t[b], M[b], i_out[b], n_out[b], n_ev[b], n_fallen[b] = res
 
@@ -430,7 +525,7 @@ def _compile():
     implement(affine, _affine_loops)
     implement(affine_t, _affine_t_loops)
     implement(product_t, _product_t_loops)
-    for func in (series, coefficients, poly, falling_root, minimum, evaluate, violated, run):
+    for func in (series, coefficients, poly, falling_root, hermite, first_root, derivative, evaluate, violated, run):
         implement(func, func)
     return numba.njit(cache=True, nogil=True)(run_batch)
 
@@ -476,7 +571,7 @@ class ModeTable:
     def _allocate(self, capacity):
         n, ns = self.n, self.nslot
         shapes = {"H": (), "look": (), "PhiT": (n, n), "gam": (n,), "AT": (n, n), "c": (n,), "G": (ns, n),
-                  "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "settleT": (n, n)}
+                  "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "Gd": (ns, 3, n + 1), "Fb": (ns, 2), "inv_d": (n + 1,), "settleT": (n, n)}
         old = getattr(self, "H", None)
         for name, shape in shapes.items():
             new = np.zeros((capacity, *shape))
@@ -518,6 +613,8 @@ class ModeTable:
         # times went 7e-4 s off CVODE's over 2 s, balanced 2e-7 s)
         B, (d, _) = scipy.linalg.matrix_balance(aug * h, permute=False, separate=True)
         E = scipy.linalg.expm(B) * d[:, None] / d[None, :]
+        self.Gd[m], self.Fb[m] = self._derivative_bounds(np.hstack([G, g0[:, None]]) * d, B, 1.0 / d)
+        self.inv_d[m] = 1.0 / d
         self.H[m], self.look[m] = h, 1e-7 * system._time_scale(key)
         self.PhiT[m], self.gam[m], self.AT[m], self.c[m] = E[:n, :n].T, E[:n, n], A.T, c
         self.G[m], self.g0[m], self.GA[m], self.Gc[m] = G, g0, G @ A, G @ c
@@ -539,13 +636,13 @@ class ModeTable:
         oscillation, at most ``span / 200``, halved while the Taylor series over
         a step would lose more than SERIES_GROWTH in its terms' growth.
 
-        The samples only have to catch each guard's sign changes and minima
-        (a step must not hold two extrema of the fastest oscillation); the
-        switch itself is Newton's on the exact series, and decays (the
-        aerodynamic lags) are exact in the exponential whatever the step, so
-        they do not set it. The series does: its terms (A h)^k y / k! grow
-        before they fall, and a non-normal realization (Roger's lags on the
-        stabilator) loses their growth's digits at the switches."""
+        The crossings are found at any step (see the module docstring); the
+        samples are the record when no output times are requested, which sets
+        40 a cycle (POINTS_PER_CYCLE). Decays (the aerodynamic lags) are exact in
+        the exponential whatever the step, so they do not set it. The series
+        does: its terms (A h)^k y / k! grow before they fall, and a non-normal
+        realization (Roger's lags on the stabilator) loses their growth's digits
+        at the switches."""
         import scipy.linalg
 
         B = scipy.linalg.matrix_balance(aug, permute=False)[0]
@@ -562,6 +659,37 @@ class ModeTable:
                 break
             h /= 2.0
         return h
+
+    @staticmethod
+    def _derivative_bounds(R, B, inv_d):
+        """What bounds each guard's derivatives in s = (t - t0) / h over a step
+        (rows R = [G, g0] D in the balanced coordinates z / d, B = D^-1 [[A, c],
+        [0, 0]] D h): rows (nslot, 3, n + 1) giving its second, fourth and fifth
+        derivatives at the step's start from (y, 1), and per guard (F4, F6),
+        F_k = sum_m ||R B^(k + m)||_1 / m!, which bounds the k-th derivative over
+        the step per unit of the largest balanced state component (the series of
+        exp(B s) term by term, s <= 1; inf when it does not settle: a step far
+        too long, where the kernel's series fails as well). The fourth
+        derivative is then at most F4 |z / d|, or |g4| + |g5| + F6 |z / d| / 2:
+        orders of magnitude tighter where the realization is far from normal
+        (Roger's stabilator)."""
+        grow = np.abs(B).sum(axis=1).max()  # ||x B||_1 <= ||x||_1 grow: past k = 2 grow the terms halve
+        powers = [R]
+        for _ in range(6):
+            powers.append(powers[-1] @ B)
+        rows = np.stack([powers[2], powers[4], powers[5]], axis=1) * inv_d
+        bounds = np.full((len(R), 2), np.inf)
+        for col, k in enumerate((4, 6)):
+            term = powers[k]
+            total = np.abs(term).sum(axis=1)
+            for m in range(1, 400):
+                term = (term @ B) / m
+                size = np.abs(term).sum(axis=1)
+                total += size
+                if m >= 2.0 * grow and np.all(size <= 1e-17 * total):
+                    bounds[:, col] = (total + size) * (1.0 + 1e-9)  # the tail, and the rounding of the products
+                    break
+        return rows, bounds
 
     def trans_built(self):
         """The transition table with targets not built yet as -1 (the kernel
@@ -687,7 +815,7 @@ class Propagator:
         active = np.arange(B, dtype=np.int64)
         while active.size:
             self._run(active, t, t_end, Y, M, t_out, n_t_out, i_out, every, tab.H, tab.PhiT, tab.gam, tab.AT, tab.c, tab.G,
-                tab.g0, tab.GA, tab.Gc, tab.settleT, tab.has_settle, tab.trans_built(), tab.look, tab.ng, out_t, out_y,
+                tab.g0, tab.GA, tab.Gc, tab.Gd, tab.Fb, tab.inv_d, tab.settleT, tab.has_settle, tab.trans_built(), tab.look, tab.ng, out_t, out_y,
                 *ev, counters, fallen, self._W, self._work, code, n_out, n_ev, n_fallen)
             again, grow = [], False
             for b in active:
