@@ -13,7 +13,9 @@ a +-0.2 deg pitch freeplay (one Roger pole):
   asymmetric cycles about the rest point just outside the band, saddles
   (one multiplier outside the unit circle) from 162.78 ft/s down to their
   fold (50.5 ft/s), stable again on the way back up to a period doubling
-  (78.1 ft/s);
+  (78.1 ft/s), where the branch of cycles of twice the period leaves
+  (:func:`aeroelastic.periodic.switch_branch`), stable up to its own period
+  doubling (86.4 ft/s);
 * the basin map (:func:`aeroelastic.periodic.basin_map`, on the sweep
   engine): from each ``alpha(0)`` (all else zero) and speed, the exact
   propagator runs until the end is rest (on which side of the band),
@@ -24,7 +26,7 @@ a +-0.2 deg pitch freeplay (one Roger pole):
 
 The default grid (6 speeds x 8 initial pitches) is small; the map of
 ``docs/seed-reproduction.md`` is ``SEED_BASINS_GRID=109x64 python
-plot_seed_fig3_basins.py`` (about 9 minutes on 2 cores; ``SEED_BASINS_STORE``
+plot_seed_fig3_basins.py`` (about 6 minutes on 2 cores; ``SEED_BASINS_STORE``
 names a JSON-lines store that keeps finished points across runs). A grid of
 more than 200 points runs on 2 worker processes, a smaller one in this
 process (starting the workers, each compiling the exact propagator, costs
@@ -42,7 +44,8 @@ from collections import Counter
 import numpy as np
 
 from aeroelastic.casefile import load_case
-from aeroelastic.periodic import basin_map, continue_branch, hopf_orbit, hopf_point, plot_basin_map, rest_point
+from aeroelastic.periodic import (basin_map, continue_branch, hopf_orbit, hopf_point, plot_basin_map, rest_point,
+                                  switch_branch)
 
 BAND = math.radians(0.2)   # rad, the freeplay half-width
 ALPHA = "section.structure.alpha"
@@ -60,11 +63,13 @@ toward = continue_branch(start, bounds=(20.0, 300.0), max_points=40, step=0.1, m
 rest = rest_point(system, hopf.speed, hopf.mode)
 asymmetric = continue_branch(hopf_orbit(system, hopf, -1.05 * (rest[1] - BAND), center=rest),
                              bounds=(20.0, 300.0), max_points=40, step=0.1, max_step=0.3, direction=-1)
-branches = {"symmetric cycle": [toward, away], "asymmetric cycle": asymmetric}
-
 torus = next(b for b in away.bifurcations if b.kind == "torus")
 fold = asymmetric.folds[0]
 doubling = next(b for b in asymmetric.bifurcations if b.kind == "period_doubling")
+# the asymmetric cycles of twice the period, switched at the period doubling, up past their own
+doubled = switch_branch(asymmetric, doubling, bounds=(20.0, 90.0), max_points=14, max_step=0.3)
+branches = {"symmetric cycle": [toward, away], "asymmetric cycle": asymmetric,
+            "period-2 asymmetric cycle": doubled}
 
 
 def saddle_peak(speed):
@@ -88,7 +93,8 @@ if __name__ == "__main__":
                        store=os.environ.get("SEED_BASINS_STORE"), progress=True)
     counts = Counter(result["attractor"].ravel().tolist())
 
-    ax = plot_basin_map(result, [("symmetric cycles", [toward, away]), ("asymmetric cycles", asymmetric)],
+    ax = plot_basin_map(result, [("symmetric cycles", [toward, away]), ("asymmetric cycles", asymmetric),
+                                 ("period-2 asymmetric cycles", doubled)],
                         scale=BAND, unit="band half-widths", speed_unit="ft/s")
     ax.axvline(hopf.speed, color="k", ls=":", lw=0.8)
     ax.set_title("Fung's bridge, +-0.2 deg pitch freeplay: the attractor reached from alpha(0)", fontsize="small")
@@ -100,5 +106,7 @@ if __name__ == "__main__":
     # -------
     print(f"Hopf (linear flutter) {hopf.speed:.2f} ft/s; symmetric cycles stable above the torus point "
           f"{torus.parameter:.1f} ft/s; asymmetric saddles down to their fold {fold.parameter:.1f} ft/s, "
-          f"stable back up to the period doubling {doubling.parameter:.1f} ft/s")
+          f"stable back up to the period doubling {doubling.parameter:.1f} ft/s; the cycles of twice the period "
+          f"stable from there up to {next(b for b in doubled.bifurcations if b.kind == 'period_doubling').parameter:.1f} "
+          "ft/s")
     print(f"{result['attractor'].size} starts: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))

@@ -227,6 +227,11 @@ def test_seed_fig3_basins_small_map(run_example):
     assert ns["torus"].parameter == pytest.approx(68.7, abs=0.1)
     assert ns["fold"].parameter == pytest.approx(50.5, abs=0.1)
     assert ns["doubling"].parameter == pytest.approx(78.1, abs=0.1)
+    # the period-2 cycles switched there (checked by time marching in test_basins.py) are one of the map's
+    # attractors, stable between the two period doublings; no speed of the default grid lies there
+    doubled = ns["doubled"]
+    assert doubled.origin is ns["doubling"] and doubled.period_multiple == 2
+    assert doubled.stable[0] and "period-2 asymmetric cycle" in ns["branches"]
     for speed, row, mean in zip(result["speeds"], result["attractor"], result["mean"]):
         x = result["values"] / band
         if speed > hopf:  # the rest point and every cycle are gone: each start diverges
