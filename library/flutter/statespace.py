@@ -8,6 +8,7 @@ are latent aerodynamic roots. Unlike the k and p-k methods the damping away
 from the crossing is the true damping of the linear time-domain model.
 """
 
+import functools
 import math
 
 import numpy as np
@@ -96,7 +97,9 @@ class _Reduced:
         T(p) q = 0,  T(p) = p^2 I - p Av - Aq - sum_k (P_k + p Q_k) / (p - d_k),
 
     summed over the groups k of lag states of one rate d_k, with P_k = Az_k Zq_k,
-    Q_k = Az_k Zv_k (built by :class:`_Reduction`). Newton's method on
+    Q_k = Az_k Zv_k (built by :class:`_Reduction`), held as one stack of the
+    terms of [Av, Aq, P_1..P_K, Q_1..Q_K] that are not zero (`live`, their places;
+    Roger's lags driven by the displacements have Q = 0) with the rates d (K,). Newton's method on
     (T(p) q = 0, c.q = 1) continues each tracked root from the last speed's
     root and shape (c), all roots at once: a speed costs a few (n+1)-square
     solves per root instead of the whole (n + n + nz)-square eigenproblem.
@@ -104,15 +107,50 @@ class _Reduced:
     root through zero (static divergence).
     """
 
-    def __init__(self, Aq, Av, rates, P, Q):
-        n = self.n = Aq.shape[0]
-        self.Aq, self.Av, self.rates, self.P, self.Q = Aq, Av, rates, P, Q
-        self.R = P + rates[:, None, None] * Q
-        # T(p) of m roots is one product: their coefficients (m, 3 + 2K) times these matrices
-        stack = np.concatenate([np.eye(n)[None], Av[None], Aq[None], P, Q])
-        self._real_stack = stack.reshape(-1, n)  # rows of every matrix, for products with shapes
-        self._stack = stack.reshape(-1, n * n).astype(complex)
-        self._norms = np.linalg.norm(self._stack, axis=1)  # Frobenius: no SVD per speed
+    def __init__(self, stack, rates, live=None):
+        n = self.n = stack.shape[1]
+        self.stack, self.rates = stack, rates
+        self.live = np.arange(2 + 2 * rates.size) if live is None else np.asarray(live)
+        # Frobenius norms of I and the live terms: T's scale without an SVD per speed
+        self._norms = np.concatenate([[math.sqrt(n)], np.sqrt(np.einsum("kij,kij->k", stack, stack))])
+
+    @classmethod
+    def of_terms(cls, terms, rates):
+        """From all the terms [Av, Aq, P_k, Q_k] (2 + 2K, n, n), keeping those not zero."""
+        live = np.flatnonzero(np.abs(terms).reshape(terms.shape[0], -1).max(axis=1) > 0)
+        return cls(terms[live], rates, live)
+
+    def _terms(self, first, count):
+        """Terms first..first + count - 1 of [Av, Aq, P_k, Q_k], zero where not live."""
+        out = np.zeros((count, self.n, self.n))
+        for i, t in enumerate(self.live):
+            if first <= t < first + count:
+                out[t - first] = self.stack[i]
+        return out
+
+    @functools.cached_property
+    def Av(self):
+        return self._terms(0, 1)[0]
+
+    @functools.cached_property
+    def Aq(self):
+        return self._terms(1, 1)[0]
+
+    @functools.cached_property
+    def P(self):
+        return self._terms(2, self.rates.size)
+
+    @functools.cached_property
+    def R(self):
+        """P_k + d_k Q_k (K, n, n): T'(p) q's lag terms are -R_k q / (p - d_k)^2."""
+        K = self.rates.size
+        R = np.zeros((K, self.n, self.n))
+        for i, t in enumerate(self.live):
+            if 2 <= t < 2 + K:
+                R[t - 2] += self.stack[i]
+            elif t >= 2 + K:
+                R[t - 2 - K] += self.rates[t - 2 - K] * self.stack[i]
+        return R
 
     @staticmethod
     def applies(A, n):
@@ -126,22 +164,27 @@ class _Reduced:
         return self.Aq - np.einsum("k,kij->ij", 1.0 / self.rates, self.P) if self.rates.size else self.Aq.copy()
 
     def _coefficients(self, p):
-        """The factors of [I, Av, Aq, P_k, Q_k] in T(p), shape (m, 3 + 2K)."""
+        """The factors of I and the live terms in T(p), shape (m, 1 + live): of [I, Av, Aq, P_k, Q_k]
+        they are p^2, -p, -1, -1 / (p - d_k), -p / (p - d_k)."""
         inv = 1.0 / (p[:, None] - self.rates[None, :])
         one = np.ones_like(p)
-        return np.column_stack([p**2, -p, -one, -inv, -p[:, None] * inv])
+        return np.column_stack([p**2, -p, -one, -inv, -p[:, None] * inv])[:, np.concatenate([[0], 1 + self.live])]
 
     def _newton_parts(self, p, q):
         """T(p) (m, n, n), T'(p) q (m, n) and the scale of T(p) (m,), the sum of its terms'
         norms, for roots p (m,) and shapes q (m, n)."""
         n, m = self.n, p.size
         coefficients = self._coefficients(p)
-        T = (coefficients @ self._stack).reshape(m, n, n)
-        dTq = 2 * p[:, None] * q - q @ self.Av.T
+        # T(p) of m roots is one product: their coefficients (m, live) times the real stack
+        stack, c = self.stack.reshape(-1, n * n), coefficients[:, 1:]
+        T = (c.real @ stack + 1j * (c.imag @ stack)).reshape(m, n, n)
+        T[:, np.arange(n), np.arange(n)] += coefficients[:, :1]
+        dTq = 2 * p[:, None] * q - (q.real @ self.Av.T + 1j * (q.imag @ self.Av.T))
         if self.rates.size:
             K = self.rates.size
             inv = 1.0 / (p[:, None] - self.rates[None, :])  # (m, K)
-            Rq = (self.R.reshape(K * n, n) @ q.T).reshape(K, n, m)  # (P_k + d_k Q_k) q
+            R = self.R.reshape(K * n, n)
+            Rq = (R @ q.real.T + 1j * (R @ q.imag.T)).reshape(K, n, m)  # (P_k + d_k Q_k) q
             dTq += np.einsum("kim,mk->mi", Rq, inv**2)
         return T, dTq, np.abs(coefficients) @ self._norms
 
@@ -197,18 +240,20 @@ class _Reduced:
         n, m = self.n, p.size
         coefficients = self._coefficients(p)
         # laid out (m, matrix, n) so each root's sum is one contiguous batched product
-        Sq = (q.real @ self._real_stack.T + 1j * (q.imag @ self._real_stack.T)).reshape(m, -1, n)
-        return (coefficients[:, None, :] @ Sq)[:, 0, :], np.abs(coefficients) @ self._norms
+        rows = self.stack.reshape(-1, n)
+        Sq = (q.real @ rows.T + 1j * (q.imag @ rows.T)).reshape(m, -1, n)
+        F = (coefficients[:, None, 1:] @ Sq)[:, 0, :] + coefficients[:, :1] * q
+        return F, np.abs(coefficients) @ self._norms
 
     def _factor_into(self, lu, piv, rows, p, q, c):
         """LU factors of the bordered Jacobians [[T(p), T'(p) q], [c, 0]] of roots p (r,),
         shapes q and border rows c (r, n), written into lu[rows] and piv[rows]."""
         n = self.n
         T, dTq, _ = self._newton_parts(p, q)
-        J = np.zeros((n + 1, n + 1), dtype=complex)
         for i, j in enumerate(rows):
-            J[:n, :n], J[:n, n], J[n, :n] = T[i], dTq[i], c[i]
-            lu[j], piv[j] = scipy.linalg.lu_factor(J, check_finite=False)
+            J = lu[j]  # factored in single precision: the factors only set the contraction
+            J[:n, :n], J[:n, n], J[n, :n], J[n, n] = T[i], dTq[i], c[i], 0.0
+            lu[j], piv[j] = scipy.linalg.lu_factor(J, overwrite_a=True, check_finite=False)
 
     def chord_roots(self, p0, q0, factors=None, iterations=16):
         """As :meth:`continue_roots`, for many coordinates: each root's bordered Jacobian
@@ -218,7 +263,8 @@ class _Reduced:
         in one compiled loop (:func:`_chord_solver`). A root whose step does not shrink by
         4 at least is refactored at once (Newton's own convergence from there). A root is
         found when its residual is round-off (a backward error of 1e-13 of T's terms) or
-        its step is below 1e-10 of it while contracting.
+        its step is below 1e-10 of it while contracting. Steps after the first are accelerated
+        (Anderson's mixing of the last two, a secant update of the kept Jacobian).
 
         Returns roots, unit shapes (n, m) and the factors, or None."""
         n, m = self.n, p0.size
@@ -235,6 +281,9 @@ class _Reduced:
             self._factor_into(lu, piv, slots[need], p[need], q[need], c[need])
         solve = _chord_solver()
         last, active = np.full(m, np.inf), np.arange(m)
+        g_last = np.zeros((m, n + 1), dtype=complex)  # each root's last chord step and update
+        u_last = np.zeros((m, n + 1), dtype=complex)
+        history = np.zeros(m, dtype=bool)  # a last step to accelerate the next with
         for _ in range(iterations):
             F, scale = self._residuals(p[active], q[active])
             small = np.linalg.norm(F, axis=1) <= 1e-13 * scale * np.linalg.norm(q[active], axis=1)
@@ -245,13 +294,25 @@ class _Reduced:
             solve(lu, piv, slots[active], F, step)
             size = np.abs(step[:, n])
             slow = size > 0.25 * last[active]
-            q[active] += step[:, :n]
-            p[active] += step[:, n]
+            update = step.copy()
+            h = np.flatnonzero(history[active])
+            if h.size:
+                a = active[h]
+                dg = step[h] - g_last[a]
+                dd = np.einsum("ij,ij->i", dg.conj(), dg).real
+                theta = np.einsum("ij,ij->i", dg.conj(), step[h]) / np.where(dd > 0, dd, 1.0)
+                theta[dd <= 0] = 0.0
+                update[h] -= theta[:, None] * (u_last[a] + dg)
+            g_last[active], u_last[active] = step, update
+            history[active] = True
+            q[active] += update[:, :n]
+            p[active] += update[:, n]
             last[active] = size
             redo = active[slow & np.isfinite(step).all(axis=1)]
             if redo.size:
                 self._factor_into(lu, piv, slots[redo], p[redo], q[redo], c[redo])
             last[redo] = np.inf
+            history[redo] = False
             done = ~slow & (size <= 1e-10 * np.maximum(np.abs(p[active]), 1.0))
             active = active[~done]
             if not active.size:
@@ -385,14 +446,15 @@ class _Reduction:
             self.polynomial = None
             return
         Aq, Av, Az, Zq, Zv = (np.stack([self._blocks(ci)[i] for ci in c]) for i in range(5))
-        P = np.zeros((7, first.size, n, n))
-        Q = np.zeros_like(P)
+        K = first.size
+        stack = np.zeros((7, 2 + 2 * K, n, n))  # the coefficients of _Reduced's stack in V
+        stack[:4, 0], stack[:4, 1] = Av, Aq
         for i in range(4):
             for j in range(4):
-                P[i + j] += np.einsum("aks,ksb->kab", Az[i], Zq[j])
-                Q[i + j] += np.einsum("aks,ksb->kab", Az[i], Zv[j])
-        rates = c[:, 2 * n + first, 2 * n + first]
-        self.polynomial = (Aq, Av, rates, P, Q)
+                stack[i + j, 2:2 + K] += np.einsum("aks,ksb->kab", Az[i], Zq[j])
+                stack[i + j, 2 + K:] += np.einsum("aks,ksb->kab", Az[i], Zv[j])
+        live = np.flatnonzero(np.abs(stack).max(axis=(0, 2, 3)) > 0)
+        self.polynomial = (np.ascontiguousarray(stack[:, live]), c[:, 2 * n + first, 2 * n + first], live)
 
     def _blocks(self, A):
         """Aq, Av and the lag blocks gathered by group: Az (n, K, s), Zq and Zv (K, s, n)."""
@@ -409,15 +471,66 @@ class _Reduction:
         Aq, Av, Az, Zq, Zv = self._blocks(A)
         n = self.n
         rates = np.diag(A[2 * n:, 2 * n:])[self.first]
-        return _Reduced(Aq, Av, rates, np.einsum("aks,ksb->kab", Az, Zq), np.einsum("aks,ksb->kab", Az, Zv))
+        return _Reduced.of_terms(np.concatenate([Av[None], Aq[None], np.einsum("aks,ksb->kab", Az, Zq),
+                                                 np.einsum("aks,ksb->kab", Az, Zv)]), rates)
 
     def __call__(self, speed):
         if self.polynomial is None:
             return self.of_matrix(self.matrices(speed))
-        Aq, Av, rates, P, Q = self.polynomial
+        stack, rates, live = self.polynomial
         x = (speed / self.matrices.v_max) ** np.arange(7)
-        return _Reduced(np.tensordot(x[:4], Aq, 1), np.tensordot(x[:4], Av, 1), x[:4] @ rates,
-                        np.tensordot(x, P, 1), np.tensordot(x, Q, 1))
+        return _Reduced((x @ stack.reshape(7, -1)).reshape(stack.shape[1:]), x[:4] @ rates, live)
+
+
+#: Points before the reference on which the tracked roots' predictor is a polynomial (its degree)
+PREDICTOR_DEGREE = 5
+
+
+def _history(reference, x, p, q):
+    """The ModeSet data of roots p (m,) and shapes q (n, m) found at x continued from `reference`
+    (None: found afresh): the last PREDICTOR_DEGREE + 1 parameters, roots and shapes (newest
+    first) and how many of them lie on one smooth branch of each root ("known")."""
+    m, size = p.size, PREDICTOR_DEGREE + 1
+    past = np.full((m, size), np.nan)
+    roots = np.zeros((m, size), dtype=complex)
+    shapes = np.zeros((m, size, q.shape[0]), dtype=complex)
+    past[:, 0], roots[:, 0], shapes[:, 0] = x, p, q.T
+    known = np.ones(m, dtype=int)
+    if reference is not None and "past" in reference.data:
+        d = reference.data
+        past[:, 1:], roots[:, 1:], shapes[:, 1:] = d["past"][:, :-1], d["past_roots"][:, :-1], d["past_shapes"][:, :-1]
+        # a root that turned real or changed half-plane (a flipped pair) starts a new branch
+        smooth = (p.imag > 0) & (reference.values.imag > 0) & (d["past"][:, 0] != x)
+        known = np.where(smooth, np.minimum(d["known"] + 1, size), 1)
+    return {"past": past, "past_roots": roots, "past_shapes": shapes, "known": known}
+
+
+def _extrapolated(reference, x):
+    """Roots (m,) and shapes (n, m) at x on the polynomials through each root's known past
+    points (the reference's own roots where only they are known). Of each root the degree is
+    taken whose last correction was the smallest: a polynomial through points bunched by the
+    tracking's step halvings, or across a sharp turn of the branch, grows its corrections
+    instead of shrinking them."""
+    d = reference.data
+    if "past" not in d:
+        return reference.values, reference.vectors
+    t = d["past"][0]  # the sweep's points, the same for every root
+    size = t.size
+    # Lagrange weights at x of the polynomials through the first 1, 2, ... points (row: its degree)
+    weights = np.zeros((size, size))
+    for degree in range(size):
+        if not np.all(np.isfinite(t[:degree + 1])):
+            weights[degree:] = weights[degree - 1]
+            break
+        for j in range(degree + 1):
+            others = np.delete(t[:degree + 1], j)
+            weights[degree, j] = np.prod((x - others) / (t[j] - others))
+    guesses = weights @ d["past_roots"].T  # (degree, m)
+    corrections = np.abs(np.diff(guesses, axis=0))
+    corrections[np.arange(1, size)[:, None] >= d["known"][None, :]] = np.inf
+    degree = np.where(np.isfinite(corrections).any(axis=0), 1 + np.argmin(corrections, axis=0), 0)
+    chosen = weights[degree]  # (m, points)
+    return guesses[degree, np.arange(degree.size)], np.einsum("mj,mjn->nm", chosen, d["past_shapes"])
 
 
 def _still_air(A, n):
@@ -577,46 +690,47 @@ def statespace_method(system, speeds, *, mode=None, damping_threshold=1e-8, cros
     reduction = _Reduction(matrices, n) if tracked else None
     tracking = dict(min_mac=min_mac, margin=margin, max_refinements=max_refinements)
 
+    references = []  # the last reference solved from
+
     def solve_at(x, A, reduced, reference):
         """The roots at parameter x (speed or density) continued from `reference` on the reduced
-        problem, or all of A's. Newton starts on the line through the reference and the point
-        before it (the set's data: "at" its parameter, "slope" and "shape_slope"), which saves it
-        about two of its four solves a root."""
+        problem, or all of A's. The continuation starts on the polynomial through the reference and
+        the points before it (:func:`_extrapolated`, the set's data "past", "past_roots",
+        "past_shapes", "known")."""
+        if references and references[-1] is not reference:
+            # the tracking moved on and never solves from an earlier set again: its past points go
+            # (a sweep holds one set's, not some megabytes a point)
+            for key in ("past_shapes", "factors"):
+                references[-1].data.pop(key, None)
+        references[:] = [reference]
         if tracked:
-            at = reference.data.get("at")
-            dx = 0.0 if at is None else x - at[0]
-            r = reference.values
-            slope = reference.data.get("slope", 0.0)
-            shapes = reference.data.get("shape_slope", np.zeros((r.size, n)))
-            p0, q0 = r + slope * dx, reference.vectors + shapes.T * dx
+            d = reference.data
+            p0, q0 = _extrapolated(reference, x)
             # many coordinates: chord steps on factors kept from speed to speed (a factorization
             # of N + 1 unknowns a root is then the cost to avoid); few: Newton, all roots batched
             chord = n >= CHORD_COORDINATES
-            found = reduced().chord_roots(p0, q0, reference.data.get("factors")) if chord \
-                else reduced().continue_roots(p0, q0)
+            found = reduced().chord_roots(p0, q0, d.get("factors")) if chord else reduced().continue_roots(p0, q0)
             if found is not None:
                 p, q = found[:2]
-                # no line through a root that turned real or changed half-plane (a flipped pair)
-                smooth = (p.imag > 0) & (reference.values.imag > 0)
-                step = x - (at[0] if at is not None else x)
-                if step == 0.0:
-                    smooth[:] = False
-                    step = 1.0
                 data = {"factors": found[2]} if chord else {}
-                return ModeSet(p, q, {**data, "at": np.full(p.size, x),
-                                      "slope": np.where(smooth, (p - reference.values) / step, 0.0),
-                                      "shape_slope": np.where(smooth[:, None], (q - reference.vectors).T / step, 0.0)})
+                return ModeSet(p, q, {**data, **_history(reference, x, p, q)})
         w, Xq = _roots(A(), n)
-        return ModeSet(w, Xq, {"at": np.full(w.size, x), "slope": np.zeros(w.size),
-                               "shape_slope": np.zeros((w.size, n))})
+        return ModeSet(w, Xq, _history(None, x, w, Xq))
 
     with tracking_doubts() as reasons:
         start = _structural_roots(system, mode, v[0], n, solve_at, reduction, weight, tracking)
 
+        statics = {}  # -T(0) at the sweep's speeds, for the divergence search
+
+        def reduced_at(speed):
+            r = reduction(speed)
+            statics[speed] = r.static()
+            return r
+
         def solve(speed, reference):
             if reference is None:
                 return start
-            return solve_at(speed, lambda: matrices(speed), lambda: reduction(speed), reference)
+            return solve_at(speed, lambda: matrices(speed), lambda: reduced_at(speed), reference)
 
         tracked_modes = track_modes(v, solve, weight=weight, **tracking, max_ratio=COARSE_RATIO)
         points, sets = tracked_modes.parameters, tracked_modes.sets
@@ -625,8 +739,12 @@ def statespace_method(system, speeds, *, mode=None, damping_threshold=1e-8, cros
 
         def root_at(j, i, speed):
             ref = sets[i]
-            found = reduction(speed).continue_roots(ref.values[j:j + 1], ref.vectors[:, j:j + 1]) \
-                if tracked else None
+            if tracked:  # Newton from the line between the sweep's roots on either side
+                after = sets[min(i + 1, len(sets) - 1)]
+                t = (speed - points[i]) / (points[i + 1] - points[i]) if i + 1 < len(sets) else 0.0
+                p0 = (1.0 - t) * ref.values[j:j + 1] + t * after.values[j:j + 1]
+                q0 = (1.0 - t) * ref.vectors[:, j:j + 1] + t * after.vectors[:, j:j + 1]
+            found = reduction(speed).continue_roots(p0, q0) if tracked else None
             if found is not None:
                 return found[0][0]
             w, Xq = _roots(matrices(speed), n)
@@ -650,7 +768,9 @@ def statespace_method(system, speeds, *, mode=None, damping_threshold=1e-8, cros
                           f"{g[0, unstable[0]]:.3g}): its flutter speed lies below the speeds; start lower")
 
     def static(speed):  # det A = prod of roots
-        return reduction(speed).static() if tracked else matrices(speed)
+        if not tracked:
+            return matrices(speed)
+        return statics[speed] if speed in statics else reduction(speed).static()
 
     for speed, _ in find_divergence(points, static, rtol=crossing_rtol):
         i = min(int(np.searchsorted(points, speed)), points.size - 1)

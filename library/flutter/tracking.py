@@ -81,14 +81,23 @@ def mac(a, b, weight=None):
     if a.shape[0] != b.shape[0]:
         raise ParameterError(f"mode shapes have {a.shape[0]} and {b.shape[0]} coordinates; "
                              "both sets must be in the same coordinates")
-    wb = b if weight is None else np.asarray(weight) @ b
-    wa = a if weight is None else np.asarray(weight) @ a
+    wb, wa = _weighted(weight, b), _weighted(weight, a)
     cross = np.abs(a.conj().T @ wb) ** 2
     na = np.real(np.einsum("ij,ij->j", a.conj(), wa))
     nb = np.real(np.einsum("ij,ij->j", b.conj(), wb))
     with np.errstate(divide="ignore", invalid="ignore"):
         out = cross / np.outer(na, nb)
     return np.nan_to_num(out, nan=0.0)
+
+
+def _weighted(weight, x):
+    """W x, with a real W applied to the real and imaginary parts (no complex copy of W)."""
+    if weight is None:
+        return x
+    weight = np.asarray(weight)
+    if np.iscomplexobj(weight):
+        return weight @ x
+    return weight @ x.real + 1j * (weight @ x.imag)
 
 
 @dataclass
@@ -181,6 +190,11 @@ def pairing_cost(ref_values, ref_vectors, values, vectors, *, weight=None, scale
     -------
     ndarray, shape (m, mc)
     """
+    return _pairing(ref_values, ref_vectors, values, vectors, weight, scale)[0]
+
+
+def _pairing(ref_values, ref_vectors, values, vectors, weight, scale=None):
+    """:func:`pairing_cost` and the MAC it is made of."""
     ref_values = np.asarray(ref_values, dtype=complex)
     values = np.asarray(values, dtype=complex)
     if scale is None:
@@ -188,7 +202,8 @@ def pairing_cost(ref_values, ref_vectors, values, vectors, *, weight=None, scale
         scale = finite.max() if finite.size and finite.max() > 0 else 1.0
     # A NaN root (a method's "no solution here") leaves the pairing to the shapes.
     distance = np.nan_to_num(np.abs(values[None, :] - ref_values[:, None]) / scale, nan=0.0)
-    return (1.0 - mac(ref_vectors, vectors, weight)) + distance
+    correlation = mac(ref_vectors, vectors, weight)
+    return (1.0 - correlation) + distance, correlation
 
 
 def _second_best(cost, order):
@@ -221,13 +236,11 @@ def _assignment(previous, current, weight, min_mac, margin):
     about which of two unpaired candidates continues a mode (two real roots
     born from one complex pair) is not a doubt about which mode is which.
     """
-    cost = pairing_cost(previous.values, previous.vectors, current.values, current.vectors,
-                        weight=weight)
+    cost, correlation = _pairing(previous.values, previous.vectors, current.values, current.vectors, weight)
     rows, cols = linear_sum_assignment(cost)
     order = cols[np.argsort(rows)]
     m = cost.shape[0]
-    corr = mac(previous.vectors, current.vectors[:, order], weight)
-    if not np.all(np.diag(corr) >= min_mac):
+    if not np.all(correlation[np.arange(m), order] >= min_mac):
         return order, False, False
     own = cost[np.arange(m), order]
     best = own.sum()
