@@ -382,24 +382,35 @@ def bench_cvode_300(repeat):
     def transition(key, slot):
         return system.transition(key, slot, 0.0, y0)[0]
 
-    ref = system.simulate(t_end, initial, solver="cvode", rtol=1e-11, atol=1e-14)
+    # the reference on scikit-sundae's path, so that ours is not measured against itself
+    ref = system.simulate(t_end, initial, solver="cvode", rtol=1e-11, atol=1e-14, compiled=False)
 
     def ours():  # CVODE named: the default for this stepwise-linear model is the exact propagator
         return system.simulate(t_end, initial, solver="cvode").event_times()
+
+    def python_callbacks():  # the same CVODE through scikit-sundae's Python callbacks (compiled=False)
+        return system.simulate(t_end, initial, solver="cvode", compiled=False).event_times()
 
     def baseline():
         return sundae_script(A, c, G, g0, transition, system.initial_mode(0.0, y0), y0, t_end, 1e-8, 1e-11)[0]
 
     t_ours, times, t_base, base = interleaved(repeat, ours, baseline)
+    t_python, python = best_of(repeat, python_callbacks)
 
     def error(t):
         n = min(ref.n_events, t.size)
         return float(np.abs(t[:n] - ref.event_times()[:n]).max()) if t.size == ref.n_events else float("inf")
 
+    from aeroelastic.simulation import _Limits
+    from aeroelastic.solvers.cvode import CvodeBackend
+
+    chosen = CvodeBackend(system, _Limits(system, None), rtol=1e-8, atol=1e-11, max_step=None, span=t_end)
     return dict(ours_s=t_ours, baseline_s=t_base, error=error(times), baseline_error=error(base),
                 note=f"{t_end:g} s of the n = {system.n_states} freeplay wing, {ref.n_events} switches, rtol 1e-8: "
-                     "CVODE (GMRES with A v) vs a scikit-sundae BDF script with dense Jacobian; error = largest "
-                     "switch-time difference (s) from CVODE at rtol 1e-11")
+                     f"CVODE {chosen.method} with {chosen.callbacks} callbacks ({chosen.linear_solver}) vs a "
+                     "scikit-sundae BDF script with dense Jacobian; error = largest switch-time difference (s) "
+                     f"from CVODE at rtol 1e-11; scikit-sundae's Python callbacks (compiled=False): {t_python:.3g} s, "
+                     f"error {error(python):.2e}")
 
 
 def bench_sweep(repeat, n_states, baseline_every):

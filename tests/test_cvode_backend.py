@@ -96,7 +96,8 @@ def test_cvode_keeps_no_event_records_from_earlier_segments():
     # scikit-sundae appends every event to records on the events function; the back end clears
     # them before each segment, so the records hold at most the last segment's one event
     system = freeplay_oscillator()
-    backend = CvodeBackend(system, _Limits(system, None), rtol=1e-8, atol=1e-11, max_step=None, span=1.0)
+    backend = CvodeBackend(system, _Limits(system, None), rtol=1e-8, atol=1e-11, max_step=None, span=1.0,
+                           compiled=False)
     y, t = system.initial_state({"body.x": DELTA + X}), 0.0
     key = system.initial_mode(t, y)
     for _ in range(5):

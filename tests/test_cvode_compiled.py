@@ -179,3 +179,15 @@ def test_no_memory_kept_over_many_segments_and_solvers():
         make()
     assert _rss() - warm < 4e6
     assert warm - before < 4e6
+
+
+def test_per_state_absolute_tolerances_reach_cvode():
+    # atol per state (N_Vector tolerances) equal to the scalar gives the same steps; a loose atol on the
+    # position alone takes other steps (it is read); the tight ones are on the analytic switch times to 1e-6 s
+    system = freeplay_oscillator()
+    runs = [system.simulate(1.0, {"body.x": DELTA + X}, rtol=1e-9, atol=a, solver="cvode", max_step=1.0)
+            for a in (1e-12, np.array([1e-12, 1e-12]), np.array([1e-3, 1e-12]))]
+    assert np.array_equal(runs[0].t, runs[1].t) and np.array_equal(runs[0].y, runs[1].y)
+    assert not np.array_equal(runs[0].t, runs[2].t)
+    for sol in runs[:2]:
+        assert np.abs(sol.event_times() - analytic_switch_times(1.0)).max() < 1e-6

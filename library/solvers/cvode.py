@@ -1,4 +1,4 @@
-"""SUNDIALS CVODE through scikit-sundae, for the explicit first-order form.
+"""SUNDIALS CVODE for the explicit first-order form: compiled callbacks where they apply, else scikit-sundae.
 
 Two choices are made from the model unless the user makes them:
 
@@ -11,6 +11,14 @@ Two choices are made from the model unless the user makes them:
   from :data:`KRYLOV_STATES` states GMRES with the exact Jacobian-vector
   product (the mode's A v), which needs no Jacobian and no factorization, so
   a step costs a few matrix-vector products instead of an O(n^3) LU.
+
+Where every mode is y' = A y + c with affine guards, the callbacks are
+compiled (:mod:`.cvode_compiled`, unless ``compiled=False`` or numba is
+absent): no Python runs inside a step, so the choice is the arithmetic's.
+Adams then iterates its corrector by fixed point (a right-hand side an
+iteration, no linear solve: 0.064 s against 0.15 s for GMRES on the
+300-state wing, switch times 20 times closer to the exact ones), BDF uses
+GMRES from :data:`COMPILED_KRYLOV_STATES`.
 """
 
 import numpy as np
@@ -64,8 +72,15 @@ class CvodeBackend(SundialsBackend):
     method : {"BDF", "Adams", "auto"}, optional
         Default "auto": by the stiffness ratio (:func:`stiffness_ratio`,
         :data:`STIFF_RATIO`).
-    linear_solver : {"dense", "gmres"}, optional
-        Default: by the number of states (:data:`KRYLOV_STATES`).
+    linear_solver : {"dense", "gmres", "fixedpoint"}, optional
+        Default: by the number of states (:data:`KRYLOV_STATES`, with compiled
+        callbacks :data:`COMPILED_KRYLOV_STATES`), and fixed point for Adams
+        with compiled callbacks (which alone offer it).
+    compiled : bool, optional
+        Compiled callbacks (True: a :class:`ParameterError` saying why when
+        they cannot run) or scikit-sundae's Python callbacks (False); default:
+        compiled where :func:`.cvode_compiled.applies` and
+        :func:`.cvode_compiled.available`. ``callbacks`` says which ran.
     """
 
     name = "cvode"
@@ -78,17 +93,16 @@ class CvodeBackend(SundialsBackend):
         if method in (None, "auto"):
             method = "BDF" if stiffness_ratio(system) >= STIFF_RATIO else "Adams"
         self._engine = None
-        if compiled is None:
-            compiled = False  # the compiled callbacks are chosen explicitly (compiled=True) until made the default
-        if compiled:
+        if compiled is not False:
             why = cvode_compiled.applies(system, limits)
             if why is None:
-                ok, why = cvode_compiled.available()
-            if why:
+                why = cvode_compiled.available()[1]
+            if why and compiled:
                 raise ParameterError(f"compiled CVODE callbacks cannot integrate {system.name!r}: {why}; "
                                      "use compiled=False (scikit-sundae's Python callbacks)")
-            self._compiled(system, limits, method, rtol, atol, max_step, max_num_steps, linear_solver)
-            return
+            if not why:
+                self._compiled(system, limits, method, rtol, atol, max_step, max_num_steps, linear_solver)
+                return
         self._python(system, limits, method, rtol, atol, max_step, max_num_steps, linear_solver)
 
     def _compiled(self, system, limits, method, rtol, atol, max_step, max_num_steps, linear_solver):

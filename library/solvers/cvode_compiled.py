@@ -12,9 +12,16 @@ loop's limits |y_i| <= bound_i, which are affine too.
 Each mode is one float64 buffer, the callbacks' ``user_data``: A split into
 the rows that are mostly nonzero, held dense, and the rest as compressed rows
 (a modal wing's first-order matrix is 17 % full, its nonzeros in the
-acceleration rows: a product costs 1.6 us at 300 states against 8 us for
-BLAS on the dense matrix), then c, the guard rows with the limits' rows
-appended, their constants, and the shift of :class:`~.guards.StartRoots`.
+acceleration rows: a product costs about 2 us at 300 states against 8 us
+for BLAS on the dense matrix), then c, the guard rows with the limits' rows
+appended, their constants, and the shift of
+:class:`~aeroelastic.solvers.guards.StartRoots`.
+
+Linear solvers: GMRES on the exact A v (no preconditioner), a dense LU of
+I - gamma A (LAPACK's when scikit-sundae's build has it), or none, the
+corrector iterated by fixed point (Adams on a non-stiff model). After every
+switch CVODE restarts (``CVodeReInit``) with a fresh history, as the segment
+interface wants.
 
 The libraries are found next to the installed ``sksundae`` (file names carry
 a build hash); :func:`available` says why they cannot be used when they cannot
@@ -246,14 +253,15 @@ def mode_buffer(A, c, G, g0, index, bound):
 
 
 def set_shift(buffer, shift):
-    """Write the root functions' shift (:class:`~.guards.StartRoots`) into a mode buffer: its last rows."""
+    """Write the root functions' shift (:class:`~aeroelastic.solvers.guards.StartRoots`) into a mode buffer:
+    its last rows."""
     buffer[buffer.size - shift.size:] = shift
 
 
 
 class Result:
     """What :meth:`CompiledCvode.solve` returns: the fields of scikit-sundae's
-    result that :class:`~.sundials.SundialsBackend` reads."""
+    result that :class:`~aeroelastic.solvers.sundials.SundialsBackend` reads."""
 
     def __init__(self, t, y, status, message, roots, nfev):
         self.t, self.y, self.status, self.message, self.nfev = t, y, status, message, nfev
