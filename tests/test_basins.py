@@ -256,3 +256,17 @@ def test_branch_switching_refuses_what_is_not_a_period_doubling_of_the_branch(as
         doubled_orbit(doubled, doubled.origin)
     with pytest.raises(ae.ParameterError, match="max_change = 0 must be positive"):
         doubled_orbit(asymmetric, doubled.origin, max_change=0)
+
+
+def test_cascade_says_which_period_doubling_it_could_not_switch_at(asymmetric):
+    """A period doubling only interpolated between two points has no orbit to start the doubled branch from:
+    the cascade must say so by speed, not pass over it."""
+    from dataclasses import replace
+
+    from aeroelastic.periodic import period_doubling_cascade
+
+    pd, = [b for b in asymmetric.bifurcations if b.kind == "period_doubling"]
+    unlocated = Branch(asymmetric.parameter, asymmetric.orbits, asymmetric.values)
+    unlocated.bifurcations = [replace(pd, orbit=None)]
+    with pytest.warns(RuntimeWarning, match=f"period doubling near speed = {pd.parameter:.6g} was not located"):
+        assert period_doubling_cascade(unlocated, depth=1) == []

@@ -14,6 +14,8 @@ doubled branch with its own multipliers and events, among them a further
 period doubling (a cascade: :func:`period_doubling_cascade`).
 """
 
+import warnings
+
 import numpy as np
 
 from ..errors import AnalysisError, ParameterError
@@ -182,7 +184,9 @@ def period_doubling_cascade(branch, *, depth=2, **options):
     new branches, ``depth`` levels deep (1: the doubled branches only).
 
     ``options`` go to :func:`switch_branch`. Returns the new branches, in the
-    order found (each after the branch it leaves).
+    order found (each after the branch it leaves). A period doubling that
+    was only interpolated between two points (no located orbit) is named in
+    a ``RuntimeWarning`` and has no doubled branch.
     """
     depth = int(depth)
     if depth < 0:
@@ -193,8 +197,15 @@ def period_doubling_cascade(branch, *, depth=2, **options):
         found = []
         for b in level:
             for bif in b.bifurcations:
-                if bif.kind == "period_doubling" and bif.orbit is not None:
-                    found.append(switch_branch(b, bif, **options))
+                if bif.kind != "period_doubling":
+                    continue
+                if bif.orbit is None:
+                    warnings.warn(f"period doubling near {b.parameter} = {bif.parameter:.6g} was not located on "
+                                  "its branch (interpolated between two points), so no branch of twice the period "
+                                  "is switched to there; continue the branch with a smaller step to locate it",
+                                  RuntimeWarning, stacklevel=2)
+                    continue
+                found.append(switch_branch(b, bif, **options))
         out += found
         level = found
     return out
