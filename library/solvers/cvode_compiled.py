@@ -141,10 +141,6 @@ class _Library:
             (self.cvode, "CVodeSetLinearSolver", I, [P, P, P]), (self.cvode, "CVodeSetJacTimes", I, [P, P, P]),
             (self.cvode, "CVodeSetJacFn", I, [P, P]), (self.cvode, "CVodeSetJacEvalFrequency", I, [P, L]),
             (self.cvode, "CVodeGetNumRhsEvals", I, [P, ctypes.POINTER(L)]),
-            (self.cvode, "CVodeGetNumSteps", I, [P, ctypes.POINTER(L)]),
-            (self.cvode, "CVodeGetNumLinSolvSetups", I, [P, ctypes.POINTER(L)]),
-            (self.cvode, "CVodeGetNumGEvals", I, [P, ctypes.POINTER(L)]),
-            (self.cvode, "CVodeGetNumJtimesEvals", I, [P, ctypes.POINTER(L)]),
             (self.cvode, "CVodeFree", None, [P]),
             (self.cvode, "SUNNonlinSol_FixedPoint", P, [P, I, P]),
             (self.cvode, "CVodeSetNonlinearSolver", I, [P, P]),
@@ -368,15 +364,6 @@ class CompiledCvode:
         detail = self._message.value.decode("utf-8", "replace").strip()
         text = FLAGS.get(flag, "error") + (f" (SUNDIALS: {detail})" if detail else "")
         return text if name is None else f"{name}: {text} (flag {flag})"
-
-    def stats(self):
-        """CVODE's counters since the last restart."""
-        lib, out = self._lib, {}
-        for name in ("RhsEvals", "Steps", "LinSolvSetups", "GEvals", "JtimesEvals"):
-            v = ctypes.c_long()
-            if getattr(lib, f"CVodeGetNum{name}")(self._mem, ctypes.byref(v)) >= 0:
-                out[name] = v.value
-        return out
 
     def solve(self, buffer, tspan, y0):
         """Integrate from ``y0`` at ``tspan[0]`` with the mode of ``buffer``
