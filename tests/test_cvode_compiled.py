@@ -97,6 +97,19 @@ def test_divergence_fails_with_the_time_and_nothing_on_stdout(capfd):
     assert out == "" and "SUNDIALS" not in err and "WARNING" not in err
 
 
+def test_divergence_on_python_callbacks_ends_with_the_time():
+    # scikit-sundae steps one step a call when no output times lie ahead, so its max_num_steps never ends
+    # this run (it spun at t + h = t for minutes): the callbacks' watch stops it where the states overflow,
+    # the same instant as the compiled path's test above (same bound, same reason)
+    case = load_case("fung-bridge-freeplay")
+    system = case.compile().at(speed=3000.0)
+    sigma = system.eigenvalues().real.max()
+    with pytest.raises(ae.SolverError, match=r"CVODE failed at t = \d+\.\d+: the step fell below") as info:
+        system.simulate(100.0, case.initial, solver="cvode", compiled=False)
+    overflow = (np.log(np.finfo(float).max) - np.log(np.radians(0.1))) / sigma
+    assert abs(info.value.t - overflow) < 2.0
+
+
 def test_max_num_steps_failure_of_one_segment():
     system = freeplay_oscillator()
     backend = CvodeBackend(system, _Limits(system, None), rtol=1e-8, atol=1e-11, max_step=None, span=1.0,

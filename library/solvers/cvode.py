@@ -89,7 +89,7 @@ class CvodeBackend(SundialsBackend):
 
     def __init__(self, system, limits, *, rtol, atol, max_step, span, method=None, linear_solver=None,
                  max_num_steps=100000, compiled=None):
-        super().__init__(system, limits)
+        super().__init__(system, limits, max_num_steps)
         if method in (None, "auto"):
             method = "BDF" if stiffness_ratio(system) >= STIFF_RATIO else "Adams"
         self._engine = None
@@ -129,16 +129,16 @@ class CvodeBackend(SundialsBackend):
                                  + (" (fixed-point iteration needs the compiled callbacks)"
                                     if linear_solver == "fixedpoint" else ""))
         self.method, self.linear_solver, self.callbacks = method, linear_solver, "python"
-        mode, last_t = self._mode, self._last_t
+        mode, watch = self._mode, self._watch
         nonlinear = bool(system._nonlinear)
 
         if system.has_forcing:
             def rhs(t, y, yp):
-                last_t[0] = t
+                watch.seen(t)
                 yp[:] = system.rhs(t, y, mode.key)
         else:
             def rhs(t, y, yp):
-                last_t[0] = t
+                watch.seen(t)
                 np.dot(mode.A, y, out=yp)
                 yp += mode.c
 

@@ -19,12 +19,12 @@ class IdaBackend(SundialsBackend):
     def __init__(self, system, limits, *, rtol, atol, max_step, span, method=None, max_num_steps=100000):
         import sksundae
 
-        super().__init__(system, limits)
-        mode, last_t = self._mode, self._last_t
+        super().__init__(system, limits, max_num_steps)
+        mode, watch = self._mode, self._watch
         n = system.n_coordinates
 
         def residual(t, y, yp, res):
-            last_t[0] = t
+            watch.seen(t)
             res[:] = mode.E @ yp - mode.A @ y - mode.c
             forces = system.applied_forces(t, y)
             if forces is not None:

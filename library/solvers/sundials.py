@@ -40,17 +40,17 @@ class SundialsBackend(Backend):
     """One segment is one ``solve`` over the output times, stopped by the first
     event; failures become a :class:`SolverError` with the time. A subclass
     builds ``_solver`` on the callbacks' :class:`CurrentMode` ``_mode`` and
-    ``_start`` (:class:`StartRoots`), gives ``_solve(tspan, y0)`` and records
-    the last time its callbacks saw in ``_last_t``."""
+    ``_start`` (:class:`StartRoots`), gives ``_solve(tspan, y0)`` and has its
+    right-hand side call ``_watch.seen(t)`` (:class:`CallbackWatch`)."""
 
     name = "sundials"
     hint = ""
 
-    def __init__(self, system, limits):
+    def __init__(self, system, limits, max_num_steps):
         self._events = None  # the events function handed to scikit-sundae, if any
         self._mode = CurrentMode(system)
         self._start = StartRoots(system, limits)
-        self._last_t = [0.0]
+        self._watch = CallbackWatch(self.name.upper(), max_num_steps)
 
     def segment(self, t0, y0, key, t_stop, t_out):
         self._mode.set(key)
@@ -61,12 +61,13 @@ class SundialsBackend(Backend):
     def _checked(self, tspan, y0):
         label = self.name.upper()
         _clear_event_records(self._events)
+        self._watch.reset()
         try:
             res = self._solve(tspan, y0)
         except AeroelasticError:
             raise
         except (ValueError, ArithmeticError, RuntimeError) as exc:  # e.g. scikit-sundae refusing a non-finite y'
-            t_fail = self._last_t[0]
+            t_fail = self._watch.t
             raise SolverError(f"{label} failed at t = {t_fail:.9g}: {exc}; the motion may diverge there",
                               t=t_fail) from None
         if not res.success:
@@ -76,6 +77,44 @@ class SundialsBackend(Backend):
         if res.status != 2:
             return res, None, None, None
         return res, float(np.atleast_1d(res.t)[-1]), np.flatnonzero(res.i_events[-1]), np.atleast_2d(res.y)[-1]
+
+
+class CallbackWatch:
+    """The last time the right-hand side was called at, and a stop for a
+    segment that no longer advances.
+
+    scikit-sundae 1.2 steps CVODE and IDA one step per call when no output
+    times lie ahead, so their own ``max_num_steps`` (counted per call) never
+    ends a divergent run: its step falls until t + h = t and it spins there.
+    :data:`STALL` calls at one time, or more than :data:`CALLS_PER_STEP`
+    times ``max_num_steps`` calls in one segment, raise the
+    :class:`SolverError` with the time instead. Legitimate steps call the
+    right-hand side a few times each, a Newton iteration some at one time.
+    """
+
+    STALL = 1000
+    CALLS_PER_STEP = 10
+
+    def __init__(self, label, max_num_steps):
+        self.label, self.max_calls = label, self.CALLS_PER_STEP * int(max_num_steps)
+        self.t, self.calls, self.same = 0.0, 0, 0
+
+    def reset(self):
+        self.calls = self.same = 0
+
+    def seen(self, t):
+        self.calls += 1
+        if t == self.t:
+            self.same += 1
+            if self.same >= self.STALL:
+                raise SolverError(f"{self.label} failed at t = {t:.9g}: the step fell below the time's round-off "
+                                  f"({self.same} right-hand sides at one time); the motion may diverge there",
+                                  t=t)
+        else:
+            self.t, self.same = t, 0
+        if self.calls > self.max_calls:
+            raise SolverError(f"{self.label} failed at t = {t:.9g}: more than {self.max_calls} right-hand sides "
+                              "in one segment; raise max_num_steps, or check the model for divergence", t=t)
 
 
 def _clear_event_records(events):
