@@ -19,7 +19,7 @@ Crossings cannot be missed between samples, whatever the step: over a step
 the guard is an exact exponential-polynomial, whose values and rates at both
 samples give its cubic Hermite interpolant, within M h^4 / 384 of it for M a
 bound of its fourth derivative over the step (from the rates at the step's
-start and a norm bound of the higher ones, :meth:`ModeTable._derivative_bounds`;
+start and a norm bound of the higher ones, :meth:`ModeTable._guard_series`;
 a few products of a guard's row with the state). Only a step where the
 interpolant so widened reaches zero, or where a guard changes sign, is looked
 at on the trajectory's series: :func:`first_root` subdivides it until each
@@ -249,8 +249,17 @@ def first_root(a, K, first, end, tol, at_end, stack):
             lo, mid, p_lo, d_lo, p_mid, d_mid
     return 2.0  # 400 pieces without a decision: the guard hugs its surface (a graze within round-off)
 
+def guard_series(Tg, m, j, K, y, a):
+    """a[k] = the k-th Taylor coefficient in s of guard j over a step of mode m from y (ModeTable._guard_series)."""
+    n = y.shape[0]
+    for k in range(K):
+        acc = Tg[m, j, k, n]
+        for i in range(n):
+            acc += Tg[m, j, k, i] * y[i]
+        a[k] = acc
+
 def derivative(Gd, m, j, k, y):
-    """Row k of guard j's derivative rows in mode m (ModeTable._derivative_bounds) at y."""
+    """Row k of guard j's derivative rows in mode m (ModeTable._guard_series) at y."""
     n = y.shape[0]
     acc = Gd[m, j, k, n]
     for i in range(n):
@@ -295,7 +304,7 @@ def violated(m, y, AT, c, G, g0, GA, Gc, look, ng, r, g, d1, d2, out):
             count += 1
     return count
 
-def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d, settleT, has_settle,
+def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle,
         trans, look, ng, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work):
     """Step from (t, y) in mode m to t_end. y is updated in place; returns
     (code, t, m, i_out, n_out, n_ev, n_fallen).
@@ -352,7 +361,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
         affine(GAm, y_new, Gcm, dgn)
         # which guards can fall within the step: a sign change; or samples both positive (or a guard that
         # started on its surface, as p(s) / s), whose Hermite cubic over the step, widened by a bound of its
-        # fourth derivative over the step (ModeTable._derivative_bounds), reaches -tol. The bound is first the
+        # fourth derivative over the step (ModeTable._guard_series), reaches -tol. The bound is first the
         # coarse one (from the state's size), then the one from the derivatives at the step's start.
         n_watch = 0
         size = -1.0
@@ -361,7 +370,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
             suspect = fell or (on[j] and (last or gn[j] <= 0.0))
             if not suspect and (on[j] or (g[j] > 0.0 and gn[j] > 0.0)):
                 if size < 0.0:
-                    size = inv_d[m, n]
+                    size = 0.0
                     for i in range(n):
                         size = max(size, abs(y[i]) * inv_d[m, i])
                 tol = 1e-12 * (1.0 + abs(g0m[j]))
@@ -370,32 +379,39 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
                     # q'(1) = h g'(1) - q(1); its fourth derivative is at most a fifth of g's fifth
                     rise = gn[j] - g[j]
                     low = hermite(h * dg[j], rise, 0.5 * derivative(Gd, m, j, 0, y), h * dgn[j] - rise)[0]
-                    top = (abs(derivative(Gd, m, j, 2, y)) + Fb[m, j, 1] * size) / 5.0
+                    top = (abs(derivative(Gd, m, j, 2, y)) + Fb[m, j, 2] * size + Fb[m, j, 3] * inv_d[m, n]) / 5.0
                     suspect = low - top / 384.0 <= -tol
                 else:
                     low = hermite(g[j], gn[j], frac * h * dg[j], frac * h * dgn[j])[0]
-                    suspect = low - Fb[m, j, 0] * size * frac ** 4 / 384.0 <= -tol
+                    suspect = low - (Fb[m, j, 0] * size + Fb[m, j, 1] * inv_d[m, n]) * frac ** 4 / 384.0 <= -tol
                     if suspect:
                         top = abs(derivative(Gd, m, j, 1, y)) + abs(derivative(Gd, m, j, 2, y)) \
-                            + 0.5 * Fb[m, j, 1] * size
+                            + 0.5 * (Fb[m, j, 2] * size + Fb[m, j, 3] * inv_d[m, n])
                         suspect = low - top * frac ** 4 / 384.0 <= -tol
             if suspect:
                 watch[n_watch] = j
                 n_watch += 1
         s_first = 2.0
         if n_watch:
-            if K == 0:
-                K = series(AT[m], c[m], y, h, W, scratch)
+            KG = int(KT[m])
+            own = KG > 0  # the guards' own series over the step, from their rows: no product with the n x n matrix
+            if not own:
                 if K == 0:
-                    return NO_SERIES, t, m, i_out, n_out, n_ev, 0
+                    K = series(AT[m], c[m], y, h, W, scratch)
+                    if K == 0:
+                        return NO_SERIES, t, m, i_out, n_out, n_ev, 0
+                KG = K
             for w in range(n_watch):
                 j = watch[w]
-                coefficients(Gm, g0m, j, W, K, a)
+                if own:
+                    guard_series(Tg, m, j, KG, y, a)
+                else:
+                    coefficients(Gm, g0m, j, W, K, a)
                 tol = 1e-12 * (1.0 + abs(g0m[j]))
                 # started on the surface, rising: its return is a root of p(s) / s, which is not zero at the start
                 first = 1 if on[j] else 0
                 fell = gn[j] <= 0.0 and not (g[j] == 0.0 and gn[j] == 0.0)
-                root[j] = first_root(a, K, first, frac, tol, fell, stack)
+                root[j] = first_root(a, KG, first, frac, tol, fell, stack)
                 if fell and root[j] > 1.0:
                     root[j] = frac  # at zero to the rounding of the product and the series
                 s_first = min(s_first, root[j])
@@ -432,6 +448,10 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
                 return DONE, t, m, i_out, n_out, n_ev, 0
             continue
         # a switch at t_next
+        if K == 0:
+            K = series(AT[m], c[m], y, h, W, scratch)
+            if K == 0:
+                return NO_SERIES, t, m, i_out, n_out, n_ev, 0
         evaluate(W, K, s_first, y_sw)
         n_fallen = 0
         for w in range(n_watch):
@@ -482,7 +502,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
 
 
 
-def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d,
+def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d, Tg, KT,
               settleT,
               has_settle, trans, look, ng, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen,
               W, work, code, n_out, n_ev, n_fallen):
@@ -497,7 +517,7 @@ def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, ga
     alone through its switches, so its arithmetic is that of its own run."""
     for b in members:
         res = run(t[b], t_end[b], Y[b], M[b], t_out[b, :n_t_out[b]], i_out[b], every[b], H, PhiT, gam, AT, c, G,
-                  g0, GA, Gc, Gd, Fb, inv_d, settleT, has_settle, trans, look, ng, out_t[b], out_y[b], ev_t[b], ev_slot[b],
+                  g0, GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, out_t[b], out_y[b], ev_t[b], ev_slot[b],
                   ev_from[b], ev_to[b], ev_group[b], counters[b:b + 1], fallen[b], W, work)
         code[b], t[b], M[b], i_out[b], n_out[b], n_ev[b], n_fallen[b] = res
 
@@ -525,7 +545,8 @@ def _compile():
     implement(affine, _affine_loops)
     implement(affine_t, _affine_t_loops)
     implement(product_t, _product_t_loops)
-    for func in (series, coefficients, poly, falling_root, hermite, first_root, derivative, evaluate, violated, run):
+    for func in (series, coefficients, poly, falling_root, hermite, first_root, guard_series, derivative, evaluate,
+                 violated, run):
         implement(func, func)
     return numba.njit(cache=True, nogil=True)(run_batch)
 
@@ -571,7 +592,7 @@ class ModeTable:
     def _allocate(self, capacity):
         n, ns = self.n, self.nslot
         shapes = {"H": (), "look": (), "PhiT": (n, n), "gam": (n,), "AT": (n, n), "c": (n,), "G": (ns, n),
-                  "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "Gd": (ns, 3, n + 1), "Fb": (ns, 2), "inv_d": (n + 1,), "settleT": (n, n)}
+                  "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "Gd": (ns, 3, n + 1), "Fb": (ns, 4), "inv_d": (n + 1,), "Tg": (ns, MAX_TERMS, n + 1), "KT": (), "settleT": (n, n)}
         old = getattr(self, "H", None)
         for name, shape in shapes.items():
             new = np.zeros((capacity, *shape))
@@ -613,8 +634,9 @@ class ModeTable:
         # times went 7e-4 s off CVODE's over 2 s, balanced 2e-7 s)
         B, (d, _) = scipy.linalg.matrix_balance(aug * h, permute=False, separate=True)
         E = scipy.linalg.expm(B) * d[:, None] / d[None, :]
-        self.Gd[m], self.Fb[m] = self._derivative_bounds(np.hstack([G, g0[:, None]]) * d, B, 1.0 / d)
         self.inv_d[m] = 1.0 / d
+        self.KT[m], self.Gd[m], self.Fb[m] = self._guard_series(np.hstack([G, g0[:, None]]) * d, B, 1.0 / d,
+                                                                self.Tg[m])
         self.H[m], self.look[m] = h, 1e-7 * system._time_scale(key)
         self.PhiT[m], self.gam[m], self.AT[m], self.c[m] = E[:n, :n].T, E[:n, n], A.T, c
         self.G[m], self.g0[m], self.GA[m], self.Gc[m] = G, g0, G @ A, G @ c
@@ -661,35 +683,69 @@ class ModeTable:
         return h
 
     @staticmethod
-    def _derivative_bounds(R, B, inv_d):
-        """What bounds each guard's derivatives in s = (t - t0) / h over a step
-        (rows R = [G, g0] D in the balanced coordinates z / d, B = D^-1 [[A, c],
-        [0, 0]] D h): rows (nslot, 3, n + 1) giving its second, fourth and fifth
-        derivatives at the step's start from (y, 1), and per guard (F4, F6),
-        F_k = sum_m ||R B^(k + m)||_1 / m!, which bounds the k-th derivative over
-        the step per unit of the largest balanced state component (the series of
-        exp(B s) term by term, s <= 1; inf when it does not settle: a step far
-        too long, where the kernel's series fails as well). The fourth
-        derivative is then at most F4 |z / d|, or |g4| + |g5| + F6 |z / d| / 2:
-        orders of magnitude tighter where the realization is far from normal
-        (Roger's stabilator)."""
-        grow = np.abs(B).sum(axis=1).max()  # ||x B||_1 <= ||x||_1 grow: past k = 2 grow the terms halve
-        powers = [R]
-        for _ in range(6):
-            powers.append(powers[-1] @ B)
-        rows = np.stack([powers[2], powers[4], powers[5]], axis=1) * inv_d
-        bounds = np.full((len(R), 2), np.inf)
-        for col, k in enumerate((4, 6)):
-            term = powers[k]
-            total = np.abs(term).sum(axis=1)
-            for m in range(1, 400):
-                term = (term @ B) / m
-                size = np.abs(term).sum(axis=1)
-                total += size
-                if m >= 2.0 * grow and np.all(size <= 1e-17 * total):
-                    bounds[:, col] = (total + size) * (1.0 + 1e-9)  # the tail, and the rounding of the products
-                    break
-        return rows, bounds
+    def _guard_series(R, B, inv_d, out):
+        """Rows of each guard's Taylor series over a step and the bounds of its
+        derivatives, from the terms T_k = R B^k / k! (rows R = [G, g0] D in the
+        balanced coordinates z = (y, 1) / d, B = D^-1 [[A, c], [0, 0]] D h).
+
+        ``out[j, k] . (y, 1)`` is guard j's k-th Taylor coefficient in s = (t -
+        t0) / h, summed as :func:`series` sums the state's: until two terms are
+        below round-off of the largest, so a step's guard polynomial costs a few
+        products of length n per guard instead of the state's series, tens of
+        n x n products. Returns (K, rows, bounds): K the number of terms, 0 when
+        MAX_TERMS do not reach round-off (the kernel then takes the state's
+        series); rows (nslot, 3, n + 1) giving the second, fourth and fifth
+        derivatives at the step's start from (y, 1); bounds per guard (F4, C4,
+        F6, C6): the k-th derivative over the step is at most F_k max |z_i|
+        (i < n) + C_k |z_n|, each the smaller of the series of exp(B s) term by
+        term in norms, sum_(i >= k) |T_i| i! / (i - k)! (s <= 1), and the
+        bound from B's eigenvectors (:meth:`_modal_bounds`), which is tighter
+        where fast decays make B's norm far larger than its eigenvalues."""
+        grow = np.abs(B).sum(axis=1).max()  # ||x B||_1 <= ||x||_1 grow
+        terms = np.zeros((len(R), MAX_TERMS, R.shape[1]))
+        terms[:, 0] = term = R
+        big, small, K = np.abs(R).max(initial=0.0), 0, 0
+        for k in range(1, MAX_TERMS):
+            terms[:, k] = term = (term @ B) / k
+            size = np.abs(term).max(initial=0.0)
+            big = max(big, size)
+            small = small + 1 if size <= _EPS * 1e-3 * big else 0
+            if small == 2 or size == 0.0:
+                K = k + 1
+                break
+        out[:] = terms * inv_d
+        factorial = np.cumprod(np.r_[1.0, np.arange(1.0, MAX_TERMS)])
+        rows = np.stack([out[:, 2] * 2.0, out[:, 4] * 24.0, out[:, 5] * 120.0], axis=1)
+        norms = np.stack([np.abs(terms[:, :, :-1]).sum(axis=2), np.abs(terms[:, :, -1])], axis=2)  # (nslot, k, 2)
+        bounds = np.full((len(R), 4), np.inf)
+        last = (K or MAX_TERMS) - 1
+        # past i - k >= 2 grow the terms of sum_i |T_i| i! / (i - k)! at least halve: the tail is at most the last
+        if last - 6 >= 2.0 * grow:
+            for col, k in ((0, 4), (2, 6)):
+                f = factorial[k:last + 1] / factorial[:last + 1 - k]
+                bounds[:, col:col + 2] = (np.einsum("jic,i->jc", norms[:, k:last + 1], f)
+                                          + norms[:, last] * f[-1]) * (1.0 + 1e-9)  # the rounding of the products
+        if grow > 2.0:  # below, the norm series is within e^grow of the modal bound, which costs an eigensolve
+            bounds = np.minimum(bounds, ModeTable._modal_bounds(R, B))
+        return K, rows, bounds
+
+    @staticmethod
+    def _modal_bounds(R, B):
+        """The bounds of :meth:`_guard_series` from B = V L V^-1: R B^k
+        exp(B s) = (R V) L^k exp(L s) V^-1, whose entries are at most
+        sum_i |(R V)_i| |l_i|^k max(1, exp(Re l_i)) |(V^-1)_i.|; inf where V is
+        too ill-conditioned (a defective B, as a free rigid-body mode's) for
+        the decomposition to be trusted."""
+        lam, V = np.linalg.eig(B)
+        cond = np.linalg.cond(V)
+        if not np.isfinite(cond) or cond * np.finfo(float).eps > 1e-6:
+            return np.full((len(R), 4), np.inf)
+        inv = np.abs(np.linalg.inv(V)) * np.maximum(1.0, np.exp(lam.real))[:, None]
+        weight = np.stack([inv[:, :-1].sum(axis=1), inv[:, -1]], axis=1)  # (n + 1, 2): states, constant
+        RV = np.abs(R @ V)
+        size = np.abs(lam)[:, None]
+        bounds = np.hstack([RV @ (size ** 4 * weight), RV @ (size ** 6 * weight)])
+        return bounds * (1.0 + 1e3 * cond * np.finfo(float).eps)  # the decomposition's rounding
 
     def trans_built(self):
         """The transition table with targets not built yet as -1 (the kernel
@@ -815,7 +871,7 @@ class Propagator:
         active = np.arange(B, dtype=np.int64)
         while active.size:
             self._run(active, t, t_end, Y, M, t_out, n_t_out, i_out, every, tab.H, tab.PhiT, tab.gam, tab.AT, tab.c, tab.G,
-                tab.g0, tab.GA, tab.Gc, tab.Gd, tab.Fb, tab.inv_d, tab.settleT, tab.has_settle, tab.trans_built(), tab.look, tab.ng, out_t, out_y,
+                tab.g0, tab.GA, tab.Gc, tab.Gd, tab.Fb, tab.inv_d, tab.Tg, tab.KT, tab.settleT, tab.has_settle, tab.trans_built(), tab.look, tab.ng, out_t, out_y,
                 *ev, counters, fallen, self._W, self._work, code, n_out, n_ev, n_fallen)
             again, grow = [], False
             for b in active:
