@@ -16,11 +16,14 @@ class BurkhartAero(AeroBlock):
     and density rho (q = rho V^2/2, b the reference semichord)::
 
         F_i = sum_j q J_ij x_j + q (b/V) H_ij x_j' + q (b/V)^2 I_ij x_j''
-              + q (V/(b tau_d,ij)) L_ij Lambda_ij + q (G_ij/tau_v,ij) Omega_ij,
-        Lambda_ij' = x_j  - V/(b tau_d,ij) Lambda_ij,
+              + q L_ij lambda_ij + q (G_ij/tau_v,ij) Omega_ij,
+        lambda_ij' = V/(b tau_d,ij) (x_j - lambda_ij),
         Omega_ij'  = x_j' - V/(b tau_v,ij) Omega_ij
 
-    (the seed paper's eqs. 25-30), so the block adds an apparent mass
+    (the seed paper's eqs. 25-30 with its Lambda_ij = b tau_d,ij lambda_ij / V:
+    both lag states in the units of the coordinate x_j they filter, lambda_ij
+    its first-order lag, at rest lambda_ij = x_j, and Omega_ij its
+    high-pass, x_j's rate over a lag), so the block adds an apparent mass
     -(rho b^2/2) I, an aerodynamic damping -(rho V b/2) H, a stiffness -q J
     and 2 N^2 lag states: 2 (N^2 + N) states with the structure. The lags on
     the velocity enter through ``Zv``. The matrices are re-evaluated at each
@@ -65,6 +68,7 @@ class BurkhartAero(AeroBlock):
         # column-major element order (row fastest) is the seed's i = nu + N (mu - 1)
         elements = [(row, col) for col in coords for row in coords]
         self.states = tuple(f"lag_{part}.{row}.{col}" for part in "dv" for row, col in elements)
+        self.state_ports = tuple(coords.index(col) for _ in "dv" for _, col in elements)
 
     @staticmethod
     def model_size(model):
@@ -77,7 +81,7 @@ class BurkhartAero(AeroBlock):
         # flattening in Fortran order gives the column-major element index of self.states
         decay_d = (V / (b * m.tau_d)).ravel(order="F")
         decay_v = (V / (b * m.tau_v)).ravel(order="F")
-        gain_d = (q * m.L * V / (b * m.tau_d)).ravel(order="F")
+        gain_d = (q * m.L).ravel(order="F")
         gain_v = (q * m.G / m.tau_v).ravel(order="F")
         # element e = row + n col is driven by coordinate col and loads coordinate row
         drive = np.kron(np.eye(n), np.ones((n, 1)))  # (n^2, n): row e has a 1 in column col(e)
@@ -86,7 +90,7 @@ class BurkhartAero(AeroBlock):
         return Contribution(
             **self.quasi_steady(rho, V, b, m.J, m.H, m.I),
             Fz=-np.hstack([load * gain_d, load * gain_v]),
-            Zq=np.vstack([drive, zero]),
+            Zq=np.vstack([decay_d[:, None] * drive, zero]),
             Zv=np.vstack([zero, drive]),
             Zz=np.diag(-np.concatenate([decay_d, decay_v])),
         )

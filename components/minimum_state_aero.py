@@ -38,7 +38,12 @@ class MinimumStateAero(AeroBlock):
     Notes
     -----
     The port ``port`` connects as :class:`RogerAero`'s does; the states are
-    ``lag1`` ... ``lagL``.
+    ``lag1`` ... ``lagL``. A state mixes all coordinates' rates (through a
+    row of E), so it has no coordinate's units; the fit's unit columns of D
+    leave the gain in E, which keeps the lag rows and columns of the
+    first-order matrix within the structure's own spread (rescaling the
+    states to unit rows of E instead made Goland's condition number 5e6
+    against 1e5).
     """
 
     required = ("A0", "A1", "A2", "D", "E", "lags", "semichord", "coordinates")

@@ -164,6 +164,10 @@ class Layout:
     states : dict
         ``component name -> slice`` of its internal states within z.
     state_names : list of str
+    n_prescribed : int
+    state_ports : list of int
+        For each internal state, the extended coordinate whose units it carries (see
+        :attr:`Component.state_ports`), or -1.
     """
 
     n: int
@@ -172,6 +176,7 @@ class Layout:
     states: dict
     state_names: list
     n_prescribed: int = 0
+    state_ports: list = None
 
     @property
     def n_extended(self):
@@ -180,7 +185,7 @@ class Layout:
 
 def layout(components, coords):
     n = len(coords.names)
-    ports, states, znames = {}, {}, []
+    ports, states, znames, zports = {}, {}, [], []
     for c in components:
         idx = np.array([coords.index[id(p)] for p in c.scalar_ports()], dtype=int)
         driven = idx <= -2
@@ -190,8 +195,10 @@ def layout(components, coords):
         start = len(znames)
         znames.extend(f"{c.name}.{s}" for s in c.states)
         states[c.name] = slice(start, len(znames))
+        carried = tuple(c.state_ports) or (None,) * len(c.states)
+        zports.extend(-1 if k is None else int(idx[k]) for k in carried)
     names = list(coords.names) + [f"{q}_dot" for q in coords.names] + znames
-    return Layout(n, len(znames), ports, states, names, len(coords.drivers))
+    return Layout(n, len(znames), ports, states, names, len(coords.drivers), zports)
 
 
 @dataclass

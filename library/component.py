@@ -90,6 +90,10 @@ class Component:
 
     #: Names of the internal first-order states (override or set in __init__).
     states: tuple = ()
+    #: For each internal state, the index of the scalar port (in :meth:`scalar_ports` order) whose
+    #: coordinate's units the state carries (a lag state is that coordinate filtered), or None for a
+    #: state of no coordinate's units; empty: all of them "generalized".
+    state_ports: tuple = ()
     #: Names of the discrete modes of a switching component (empty: none).
     modes: tuple = ()
     #: Number of guard functions of a switching component.

@@ -41,14 +41,16 @@ def held_section(aero="jones", a=0.0):
 def lift(section, system, sol):
     """Lift (positive up) on the held section from its lag states: with h and alpha
     constant the rate and apparent-mass terms vanish, and the Roger block's force is
-    F = q (A0 + sum A_m) x - q sum (V/b) beta_m A_m z_m (components/roger_aero.py)."""
+    F = q (A0 + sum A_m) x - q sum A_m w_m, the lag state w_m the coordinates after
+    lag m (R.T. Jones's two lags, 0.0455 and 0.3, are in parallel: components/roger_aero.py)."""
     fit = section.rational
-    q, b = 0.5 * FUNG["rho"] * V**2, FUNG["b"]
+    q = 0.5 * FUNG["rho"] * V**2
+    assert (section.aero.previous == -1).all()
     x = np.array([0.0, ALPHA0])
     F_h = q * (fit.A0 + fit.A_lags.sum(axis=0))[0] @ x
-    for m, beta in enumerate(fit.lags):
-        z = np.vstack([sol[f"section.aero.lag{m + 1}.{c}"] for c in ("h", "alpha")])
-        F_h = F_h - q * (V / b) * beta * (fit.A_lags[m][0] @ z)
+    for m in range(len(fit.lags)):
+        w = np.vstack([sol[f"section.aero.lag{m + 1}.{c}"] for c in ("h", "alpha")])
+        F_h = F_h - q * (fit.A_lags[m][0] @ w)
     return -F_h
 
 
@@ -83,8 +85,11 @@ def test_a_developed_wake_gives_the_steady_lift_from_the_start():
     t = np.linspace(0.0, 10.0, 21)
     sol = system.simulate(10.0, {"wake": "developed"}, t_eval=t, rtol=1e-10, atol=1e-14)
     steady = 0.5 * FUNG["rho"] * V**2 * 2 * np.pi * 2 * FUNG["b"] * ALPHA0
-    # the lag states start at their rest values z_m = x b / (V beta_m) and stay there
+    # the lag states start at their rest values w_m = x (the seed's z_m = x b / (V beta_m)) and stay there
     np.testing.assert_allclose(lift(section, system, sol) / steady, 1.0, rtol=1e-9)
+    # in the coordinate's units a lag state at rest is the coordinate itself (round-off of the rest solve)
+    for m in (1, 2):
+        np.testing.assert_allclose(sol[f"section.aero.lag{m}.alpha"], ALPHA0, rtol=1e-12)
 
 
 def test_the_wake_of_a_free_section_in_a_case_file(tmp_path):
