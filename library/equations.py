@@ -403,14 +403,9 @@ class CompiledEquations:
 
     def _time_scale(self, mode=None):
         """A time (time unit) no longer than the fastest time scale of a mode,
-        and at most 1 (cached): one over the largest row sum of abs(B), B the
-        first-order matrix balanced by a diagonal similarity (LAPACK's gebal,
-        O(n^2)). Any norm of a similar matrix bounds the fastest rate, the
-        largest eigenvalue magnitude; the balanced one comes close to it,
-        where abs(A)'s own rows hold the sizes of the states' units (a
-        stiffness row of a structure omega^2 against its rate omega, a badly
-        scaled lag state anything). For a DAE: one over the largest finite
-        generalized eigenvalue of the descriptor form."""
+        and at most 1 (cached): one over the largest row sum of abs(A) of the
+        first-order form (a bound on its fastest rate), or for a DAE one over
+        the largest finite generalized eigenvalue of the descriptor form."""
         key = mode if isinstance(mode, tuple) else self.mode_key(mode)
         hit = self._time_scales.get(key)
         if hit is None:
@@ -419,9 +414,7 @@ class CompiledEquations:
                 w = scipy.linalg.eigvals(A, E)
                 fastest = np.abs(w[np.isfinite(w)]).max(initial=0.0)
             else:
-                balanced = scipy.linalg.matrix_balance(self.state_matrix(key)[0], permute=False,
-                                                       separate=True)[0]
-                fastest = np.abs(balanced).sum(axis=1).max(initial=0.0)
+                fastest = np.abs(self.state_matrix(key)[0]).sum(axis=1).max()
             hit = self._time_scales[key] = 1.0 / max(1.0, fastest)
         return hit
 

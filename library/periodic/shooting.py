@@ -219,7 +219,10 @@ def _local_extremes(t, x, period):
 
 
 def _vertex(ta, tb, tc, a, b, c):
-    """Extreme value of the parabola through three points."""
+    """Extreme value of the parabola through three points (the middle one where two share a time:
+    the samples before and after a switch)."""
+    if ta == tb or tb == tc:
+        return b
     d1, d2 = (b - a) / (tb - ta), (c - b) / (tc - tb)
     curvature = (d2 - d1) / (tc - ta)  # half the second derivative
     if curvature == 0:
