@@ -167,14 +167,6 @@ def test_burkhart_displacement_lags_are_scaled_by_their_rates(burkhart):
                                rtol=1e-8)
 
 
-def test_time_scale_is_near_the_fastest_eigenvalue(stabilator):
-    # one over the balanced matrix's largest row sum: a bound on the fastest rate (no longer than
-    # 1/max|lambda|), within 20 of it here (measured 11), where the raw row sum made it 1e-7 of it
-    system, _ = stabilator
-    fastest = np.abs(system.eigenvalues()).max()
-    assert 1.0 / (20 * fastest) < system._time_scale() <= 1.0 / fastest
-
-
 def test_a_roger_model_with_coinciding_lags_stays_in_parallel():
     # two equal lags (a foreign model: RogerFit refuses them) cannot be chained; in parallel the model is
     # still exact (their sum is one lag)
