@@ -202,6 +202,8 @@ def cmd_flutter(args):
         print(f"  flutter speed      {show(result.flutter_speed, '.6g', ' ' + unit)}")
         print(f"  flutter frequency  {show(result.flutter_frequency_hz, '', '', case.units)}")
         print(f"  reduced frequency  {show(result.reduced_frequency, '.5g')}  (k = omega b / V)")
+        if result.settled:
+            print(f"  settled            {result.settled}")
     print(f"  divergence speed   {show(result.divergence_speed, '.6g', ' ' + unit)}")
     if args.plot:
         print(f"  plot               {args.plot}")

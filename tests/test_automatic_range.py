@@ -68,24 +68,25 @@ def test_no_flutter_is_reported_with_the_speed_searched_to(tmp_path, capsys):
         result = case_flutter(load_case(path), "pk", progress=lambda text: None)
     omega = max(np.sqrt(0.775), np.sqrt(2.41))
     assert result.flutter_speed is None
-    # the uncoupled modes' frequencies cross near 191 ft/s, where the tracking cannot tell them apart:
-    # a swap there could hide a crossing, so the verdict is undecided with that reason, not "none"
-    assert "ambiguous between 191" in result.undecided
+    # the uncoupled modes' frequencies cross near 191 ft/s, where the tracking cannot tell them apart;
+    # both roots are undamped at every speed, so no labelling of them flutters: the verdict is "none",
+    # with that evidence (tests/test_swapped_modes.py: the roots against the analytic ones)
+    assert result.undecided is None and "ambiguous between 191" in result.settled
     v_max = omega * 30.0 / K_END  # 931 ft/s; the last point of the geometric grid at or past it
     assert v_max <= result.searched_up_to < v_max * 2 ** (1 / POINTS_PER_DOUBLING)
     assert main(["flutter", str(path), "--method", "pk"]) == 0
     out, err = capsys.readouterr()
-    assert f"undecided up to {result.searched_up_to:.6g} ft/s: mode tracking is ambiguous" in out
+    assert f"flutter speed      none up to {result.searched_up_to:.6g} ft/s" in out
     assert "flutter (pk): speeds" in err  # progress on stderr, one line per extension
     assert main(["flutter", str(path), "--method", "pk", "--json"]) == 0
     out, _ = capsys.readouterr()
     assert json.loads(out)["searched_up_to"] == pytest.approx(result.searched_up_to, rel=1e-12)
-    assert "ambiguous between 191" in json.loads(out)["undecided"]
-    # the k method, on the same case, cannot tell them apart either (near k = 0.138) and says so
+    assert json.loads(out)["undecided"] is None and "ambiguous between 191" in json.loads(out)["settled"]
+    # the k method, on the same case, cannot tell them apart either (near k = 0.138), and settles it alike
     with pytest.warns(TrackingWarning, match="ambiguous"):
         k_result = case_flutter(load_case(path), "k")
-    assert k_result.flutter_speed is None
-    assert k_result.undecided.startswith("in reduced frequency k: mode tracking is ambiguous")
+    assert k_result.flutter_speed is None and k_result.undecided is None
+    assert k_result.settled.startswith("in reduced frequency k: mode tracking is ambiguous")
 
 
 def test_a_clean_sweep_without_flutter_says_none():

@@ -223,7 +223,9 @@ def report(result, case=None):
            else "Hz",
            "crossings": [c.to_dict() for c in result.crossings],
            # with no crossing and this set, the answer is not "none" but undecided, for this reason
-           "undecided": result.undecided}
+           "undecided": result.undecided,
+           # doubts met that do not change the verdict, and why
+           "settled": result.settled}
     full = result.to_dict()
     out["modes"] = [{"label": label, "speeds": [row[j] for row in full["speeds"]],
                      "damping_g": [row[j] for row in full["damping"]],

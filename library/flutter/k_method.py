@@ -29,7 +29,8 @@ from scipy.optimize import linear_sum_assignment
 from ..errors import AnalysisError, ParameterError
 from ..units import frequency_text, system_of_speed_unit
 from .result import Crossing, FlutterResult
-from .tracking import ModeSet, find_crossings, mac, pairing_cost, track_modes, tracking_doubts, undecided
+from .tracking import (ModeSet, find_crossings, mac, pairing_cost, settled, swaps_cannot_hide_flutter, track_modes,
+                       tracking_doubts, undecided)
 
 __all__ = ["k_method"]
 
@@ -162,6 +163,10 @@ def k_method(model, *, k=None, damping_threshold=1e-8, crossing_rtol=1e-6, coupl
         mode = int(np.argmax(mac(shape[:, None], vectors0, model.M)[0]))
         crossings.append(Crossing("divergence", mode, speed, 0.0, 0.0, 1, 0j))
 
+    reasons = (doubts + refinements).prefixed("in reduced frequency k: ")
+    # the elastic roots only: the rigid columns have no k-method root at all
+    evidence = swaps_cannot_hide_flutter(tracked.values[:, elastic], g[:, elastic], np.ones_like(g[:, elastic], bool),
+                                         damping_threshold) if reasons.swaps else None
     system = system_of_speed_unit(model.speed_unit)
     labels = [f"mode {j + 1} ({frequency_text(w / (2 * math.pi), system, '.4g')} in vacuo)"
               for j, w in enumerate(omega0)]
@@ -169,7 +174,7 @@ def k_method(model, *, k=None, damping_threshold=1e-8, crossing_rtol=1e-6, coupl
                          reduced_frequencies=np.repeat(ks[:, None], g.shape[1], axis=1),
                          eigenvectors=tracked.vectors, crossings=crossings,
                          speed_unit=model.speed_unit, length_unit=model.length_unit, labels=labels,
-                         undecided=undecided(crossings, [f"in reduced frequency k: {r}" for r in doubts + refinements]))
+                         undecided=undecided(crossings, reasons, evidence), settled=settled(crossings, reasons, evidence))
 
 
 def _viscous_fixed_point(kk, inertia, omega, g, vec, lam, roots, model, max_iter):

@@ -29,8 +29,8 @@ from ..errors import AnalysisError, ParameterError
 from ..progress import Ticker
 from ..units import frequency_text, system_of_speed_unit
 from .result import Crossing, FlutterResult, damping_from_eigenvalues
-from .tracking import (COARSE_RATIO, ModeSet, find_crossings, find_divergence, mac, pairing_cost, track_modes,
-                       tracking_doubts, undecided)
+from .tracking import (COARSE_RATIO, ModeSet, find_crossings, find_divergence, mac, pairing_cost, settled,
+                       swaps_cannot_hide_flutter, track_modes, tracking_doubts, undecided)
 
 __all__ = ["pk_method"]
 
@@ -225,7 +225,8 @@ def pk_method(model, speeds, *, k_static=None, rtol=1e-9, max_iter=200, damping_
         order of natural frequency), with flutter crossings (oscillatory roots
         only) and divergence crossings (real roots through 0). With no flutter
         crossing after a tracking left ambiguous or a sign change not refined,
-        ``undecided`` says so (modes swapped there may hide a crossing).
+        ``undecided`` says so (modes swapped there may hide a crossing), unless no
+        labelling of the roots has an onset: ``settled`` then says why "none" stands.
     """
     v = _check_speeds(speeds)
     if k_static is None:
@@ -250,6 +251,9 @@ def pk_method(model, speeds, *, k_static=None, rtol=1e-9, max_iter=200, damping_
                                        dict(min_mac=min_mac, margin=margin, max_refinements=max_refinements))
     sets, points = tracked.sets, tracked.parameters
     real = tracked.data("real")
+    evidence = swaps_cannot_hide_flutter(tracked.values, damping_from_eigenvalues(tracked.values, points[:, None],
+                                                                                  model.semichord)[0],
+                                         ~real, damping_threshold) if reasons.swaps else None
     for speed, shape in find_divergence(points, pk.static_stiffness, rtol=crossing_rtol):
         step = 10 * crossing_rtol * speed
         # A root that only touches zero leaves the count unchanged; call it an onset.
@@ -270,7 +274,7 @@ def pk_method(model, speeds, *, k_static=None, rtol=1e-9, max_iter=200, damping_
                          reduced_frequencies=k_final, eigenvectors=final.vectors,
                          crossings=crossings, speed_unit=model.speed_unit,
                          length_unit=model.length_unit, labels=labels,
-                         undecided=undecided(crossings, reasons))
+                         undecided=undecided(crossings, reasons, evidence), settled=settled(crossings, reasons, evidence))
 
 
 def _pk_sweep(pk, v, solve, model, damping_threshold, crossing_rtol, coupling_threshold, tracking):

@@ -140,6 +140,9 @@ class FlutterResult:
         Why the absence of a flutter crossing is not an answer (e.g. the
         tracking was ambiguous, or a mode is already unstable at the lowest
         speed); None when the roots settle it.
+    settled : str, optional
+        Why a doubt met on the way (modes perhaps swapped) does not change
+        the verdict, with the evidence; None when there was none.
 
     Attributes
     ----------
@@ -155,7 +158,7 @@ class FlutterResult:
 
     def __init__(self, method, speeds, eigenvalues, *, semichord, damping=None,
                  reduced_frequencies=None, eigenvectors=None, crossings=(),
-                 speed_unit="m/s", length_unit="m", labels=None, undecided=None):
+                 speed_unit="m/s", length_unit="m", labels=None, undecided=None, settled=None):
         p = np.asarray(eigenvalues, dtype=complex)
         if p.ndim != 2:
             raise ParameterError(f"eigenvalues must have shape (npoints, nmodes), got {p.shape}")
@@ -195,6 +198,7 @@ class FlutterResult:
             raise ParameterError(f"labels has {len(labels)} names for {p.shape[1]} modes")
         self.labels = list(labels)
         self.undecided = None if undecided is None else str(undecided)
+        self.settled = None if settled is None else str(settled)
 
     def _per_mode(self, values, name):
         values = np.asarray(values, dtype=float)
@@ -269,6 +273,7 @@ class FlutterResult:
             "critical_mode": self.critical_mode,
             "divergence_speed": self.divergence_speed,
             "undecided": self.undecided,
+            "settled": self.settled,
         }
 
     def to_json(self, **kwargs):

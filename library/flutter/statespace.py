@@ -18,8 +18,8 @@ from scipy.optimize import linear_sum_assignment
 from ..errors import AnalysisError, ParameterError
 from ..units import frequency_text
 from .result import Crossing, FlutterResult, damping_from_eigenvalues
-from .tracking import (COARSE_RATIO, ModeSet, find_crossings, find_divergence, pairing_cost, track_modes,
-                       tracking_doubts, undecided)
+from .tracking import (COARSE_RATIO, ModeSet, find_crossings, find_divergence, pairing_cost, settled,
+                       swaps_cannot_hide_flutter, track_modes, tracking_doubts, undecided)
 
 
 class _StateMatrix:
@@ -673,7 +673,8 @@ def statespace_method(system, speeds, *, mode=None, damping_threshold=1e-8, cros
         in the coordinates. With no flutter crossing, ``undecided`` says why
         that is no answer when the evidence does not settle it: a tracking
         left ambiguous, a sign change of the damping not refined, or a mode
-        already unstable at the first speed.
+        already unstable at the first speed; ``settled`` why modes perhaps swapped
+        cannot change "none" (:func:`~aeroelastic.flutter.tracking.swaps_cannot_hide_flutter`).
     """
     v = np.asarray(speeds, dtype=float)
     if v.ndim != 1 or v.size < 2 or not np.all(np.isfinite(v)) or v[0] <= 0 or np.any(np.diff(v) <= 0):
@@ -762,6 +763,7 @@ def statespace_method(system, speeds, *, mode=None, damping_threshold=1e-8, cros
             root = root_at(c.mode, c.index, c.parameter)
             crossings.append(Crossing("flutter", c.mode, c.parameter, abs(root.imag) / (2 * math.pi),
                                       abs(root.imag) * b / c.parameter, c.direction, complex(root)))
+    evidence = swaps_cannot_hide_flutter(p, g, p.imag > 0, damping_threshold) if reasons.swaps else None
     unstable = np.flatnonzero((p[0].imag > 0) & (g[0] > damping_threshold))
     if unstable.size:
         reasons.insert(0, f"mode {unstable[0] + 1} is already unstable at the first speed {v[0]:g} (g = "
@@ -785,7 +787,7 @@ def statespace_method(system, speeds, *, mode=None, damping_threshold=1e-8, cros
     return FlutterResult("statespace", final.parameters, final.values, semichord=b,
                          eigenvectors=final.vectors, crossings=crossings,
                          speed_unit=speed_unit or units[0], length_unit=length_unit or units[1], labels=labels,
-                         undecided=undecided(crossings, reasons))
+                         undecided=undecided(crossings, reasons, evidence), settled=settled(crossings, reasons, evidence))
 
 
 def _semichord(system):

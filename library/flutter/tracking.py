@@ -22,9 +22,9 @@ from scipy.optimize import brentq, linear_sum_assignment
 
 from ..errors import AnalysisError, ParameterError
 
-__all__ = ["ModeSet", "TrackedModes", "DampingCrossing", "TrackingWarning", "mac", "pairing_cost",
-           "track_modes", "find_crossings", "find_divergence", "tracking_doubts",
-           "undecided"]
+__all__ = ["ModeSet", "TrackedModes", "DampingCrossing", "TrackingWarning", "ModeSwapWarning", "mac",
+           "pairing_cost", "track_modes", "find_crossings", "find_divergence", "tracking_doubts",
+           "undecided", "swaps_cannot_hide_flutter"]
 
 
 class TrackingWarning(RuntimeWarning):
@@ -32,28 +32,109 @@ class TrackingWarning(RuntimeWarning):
     that jumps or has no value): a method that finds no crossing cannot then say "none"."""
 
 
+class ModeSwapWarning(TrackingWarning):
+    """Two tracked modes may have been swapped (their labels are in doubt, not the roots)."""
+
+
 _SHOWN = {}
+
+
+class Doubts(list):
+    """The messages of the TrackingWarnings met (a list of str); ``swaps``: those of them that only
+    put the labels of tracked modes in doubt (:class:`ModeSwapWarning`)."""
+
+    def __init__(self, messages=(), swaps=()):
+        super().__init__(messages)
+        self.swaps = list(swaps)
+
+    def __add__(self, other):
+        return Doubts(list(self) + list(other), self.swaps + list(getattr(other, "swaps", [])))
+
+    def prefixed(self, text):
+        """The same doubts, each message after `text`."""
+        return Doubts([text + m for m in self], [text + m for m in self.swaps])
 
 
 @contextlib.contextmanager
 def tracking_doubts():
-    """The messages of every :class:`TrackingWarning` raised inside, a list filled on exit
-    (each one still reaches the caller's filters then): the flutter methods' reasons to answer
+    """The messages of every :class:`TrackingWarning` raised inside, a :class:`Doubts` filled on
+    exit (each one still reaches the caller's filters then): the flutter methods' reasons to answer
     undecided instead of "none" when they find no flutter."""
-    reasons = []
+    reasons = Doubts()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", TrackingWarning)
         yield reasons
     for w in caught:  # shown once per place under the default filter, as if never caught
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno, registry=_SHOWN)
     reasons.extend(str(w.message) for w in caught if issubclass(w.category, TrackingWarning))
+    reasons.swaps.extend(str(w.message) for w in caught if issubclass(w.category, ModeSwapWarning))
 
 
-def undecided(crossings, reasons):
+def _onset(crossings):
+    return any(c.kind == "flutter" and c.direction > 0 for c in crossings)
+
+
+def undecided(crossings, reasons, evidence=None):
     """A flutter result's ``undecided``: the reasons joined when no crossing is a flutter onset
-    (those found all recoveries, or none), None when there is one or no reason."""
-    onset = any(c.kind == "flutter" and c.direction > 0 for c in crossings)
-    return None if onset or not reasons else "; ".join(reasons)
+    (those found all recoveries, or none), None when there is one or no reason. With `evidence`
+    (:func:`swaps_cannot_hide_flutter`) the doubts about swapped modes (``reasons.swaps``) are no
+    reason: they cannot change the verdict."""
+    cleared = set(getattr(reasons, "swaps", ())) if evidence else set()
+    kept = [r for r in reasons if r not in cleared]
+    return None if _onset(crossings) or not kept else "; ".join(kept)
+
+
+def settled(crossings, reasons, evidence=None):
+    """A flutter result's ``settled``: why the doubts about swapped modes met on the way do not
+    change its verdict (their messages and the `evidence`), or None."""
+    swaps = list(dict.fromkeys(getattr(reasons, "swaps", ())))
+    if not evidence or not swaps or _onset(crossings):
+        return None
+    return f"{'; '.join(swaps)}; {evidence}"
+
+
+def swaps_cannot_hide_flutter(values, damping, eligible, threshold):
+    """Why no labelling of the tracked roots has a flutter onset, or None when one may.
+
+    An ambiguous tracking is a doubt about which mode (column) each root belongs to, not about the
+    roots at a point: whatever the labels, a flutter onset needs a root of the kind a flutter
+    crossing is on (oscillatory) whose damping rises above the threshold. When no such root has
+    damping above it at any point, and the roots at every point are distinct (none lost to two
+    modes converging on one), swapped labels cannot hide an onset, and "none" stands.
+
+    Parameters
+    ----------
+    values : array_like of complex, shape (npoints, m)
+        The tracked roots at every point of the sweep, inserted ones included.
+    damping : array_like, shape (npoints, m)
+        Their damping g (positive = unstable, -).
+    eligible : array_like of bool, shape (npoints, m)
+        The roots a flutter crossing may be on (the method's own choice, e.g. Im p > 0).
+    threshold : float
+        The methods' damping threshold (-): |g| below it is neutral.
+
+    Returns
+    -------
+    str or None
+    """
+    p = np.asarray(values, dtype=complex)
+    g = np.asarray(damping, dtype=float)
+    eligible = np.asarray(eligible, dtype=bool)
+    if p.ndim != 2 or g.shape != p.shape or eligible.shape != p.shape:
+        raise ParameterError(f"values, damping and eligible must have one shape (npoints, m); got "
+                             f"{p.shape}, {g.shape} and {eligible.shape}")
+    if not np.all(np.isfinite(g[eligible])) or not np.all(np.isfinite(p)):
+        return None  # a root without a value could be an unstable one
+    if np.any(g[eligible] > threshold):
+        return None
+    scale = np.abs(p).max(axis=1, initial=0.0)
+    gaps = np.abs(p[:, :, None] - p[:, None, :])
+    gaps[:, np.arange(p.shape[1]), np.arange(p.shape[1])] = np.inf
+    if p.shape[1] > 1 and np.any(gaps.min(axis=(1, 2)) <= 1e-9 * scale):
+        return None  # two modes on one root: a root may be missing there
+    largest = float(g[eligible].max(initial=-np.inf))
+    return (f"no labelling of the modes has a flutter onset: at all {p.shape[0]} points the roots are distinct "
+            f"and every oscillatory one has g <= {largest + 0.0:.3g} (threshold {threshold:g})")
 
 
 def mac(a, b, weight=None):
@@ -339,7 +420,7 @@ def track_modes(parameters, solve, *, weight=None, min_mac=0.5, margin=0.5, max_
         if not identity_clear:
             warnings.warn(f"mode tracking is ambiguous between {x_from:.6g} and {x_to:.6g} even "
                           f"after {max_refinements} step halvings; modes may be swapped there",
-                          TrackingWarning, stacklevel=3)
+                          ModeSwapWarning, stacklevel=3)
         points.append(x_to)
         sets.append(current.reordered(order))
         requested.append(is_requested)
