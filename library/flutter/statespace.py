@@ -120,12 +120,13 @@ class _Reduced:
         live = np.flatnonzero(np.abs(terms).reshape(terms.shape[0], -1).max(axis=1) > 0)
         return cls(terms[live], rates, live)
 
-    def _terms(self, first, count):
-        """Terms first..first + count - 1 of [Av, Aq, P_k, Q_k], zero where not live."""
+    def _terms(self, first, count, factors=None):
+        """Terms first..first + count - 1 of [Av, Aq, P_k, Q_k], zero where not live, each times
+        its factor (`factors`, one a term) if given."""
         out = np.zeros((count, self.n, self.n))
-        for i, t in enumerate(self.live):
-            if first <= t < first + count:
-                out[t - first] = self.stack[i]
+        mine = (self.live >= first) & (self.live < first + count)
+        at = self.live[mine] - first
+        out[at] = self.stack[mine] if factors is None else factors[at, None, None] * self.stack[mine]
         return out
 
     @functools.cached_property
@@ -144,13 +145,7 @@ class _Reduced:
     def R(self):
         """P_k + d_k Q_k (K, n, n): T'(p) q's lag terms are -R_k q / (p - d_k)^2."""
         K = self.rates.size
-        R = np.zeros((K, self.n, self.n))
-        for i, t in enumerate(self.live):
-            if 2 <= t < 2 + K:
-                R[t - 2] += self.stack[i]
-            elif t >= 2 + K:
-                R[t - 2 - K] += self.rates[t - 2 - K] * self.stack[i]
-        return R
+        return self.P + self._terms(2 + K, K, self.rates)
 
     @staticmethod
     def applies(A, n):
@@ -518,13 +513,14 @@ def _extrapolated(reference, x):
     size = t.size
     # Lagrange weights at x of the polynomials through the first 1, 2, ... points (row: its degree)
     weights = np.zeros((size, size))
+    points = [float(a) for a in t]
     for degree in range(size):
-        if not np.all(np.isfinite(t[:degree + 1])):
+        if not math.isfinite(points[degree]):
             weights[degree:] = weights[degree - 1]
             break
         for j in range(degree + 1):
-            others = np.delete(t[:degree + 1], j)
-            weights[degree, j] = np.prod((x - others) / (t[j] - others))
+            weights[degree, j] = math.prod((x - points[i]) / (points[j] - points[i])
+                                           for i in range(degree + 1) if i != j)
     guesses = weights @ d["past_roots"].T  # (degree, m)
     corrections = np.abs(np.diff(guesses, axis=0))
     corrections[np.arange(1, size)[:, None] >= d["known"][None, :]] = np.inf
