@@ -111,8 +111,9 @@ def test_conner_cycle_from_its_time_history_and_its_branch(conner):
     # a flutter crossing of that system (state-space eigenvalues in the "inside" mode), and its flap
     # amplitude is the half-width. The grazing point is located by regula falsi on the turning point's
     # distance from the edge; 1e-4 in speed is what 6 iterations leave (measured 3e-5), and 2e-3 in
-    # amplitude (measured 9e-4): across grazing the margin's slope changes (one side switches, the
-    # other not), which slows the regula falsi.
+    # amplitude (measured 9e-4 with the grazing between two branch points; since the lag states were
+    # rescaled the continuation's steps put it on the fold itself, 1e-12): across grazing the margin's
+    # slope changes (one side switches, the other not), which slows the regula falsi.
     inside = statespace_method(system, np.linspace(5.0, 40.0, 36), mode={"section.beta_freeplay": "inside"})
     crossings = [c.speed for c in inside.crossings if c.kind == "flutter"]
     assert min(abs(g.parameter - c) for c in crossings) < 1e-4 * g.parameter
