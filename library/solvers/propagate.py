@@ -59,6 +59,9 @@ MAX_TERMS = 60
 #: agreed to 1e-13.
 POINTS_PER_CYCLE = 40.0
 SERIES_GROWTH = 100.0
+#: Taylor terms of a guard over a step evaluated exactly in the bound of its fourth derivative (the rest bounded in
+#: norm): a fifth to a half of a stiff step's series
+LEADING = 20
 _EPS = np.finfo(float).eps
 
 
@@ -388,6 +391,16 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
                         top = abs(derivative(Gd, m, j, 1, y)) + abs(derivative(Gd, m, j, 2, y)) \
                             + 0.5 * (Fb[m, j, 2] * size + Fb[m, j, 3] * inv_d[m, n])
                         suspect = low - top * frac ** 4 / 384.0 <= -tol
+                    if suspect and KT[m] > 0:
+                        # the fourth derivative from the guard's own first LEADING Taylor terms, and a norm bound
+                        # of the rest (a stiff mode at a long step, where the bounds above are far too wide)
+                        top = Fb[m, j, 4] * size + Fb[m, j, 5] * inv_d[m, n]
+                        for k in range(4, min(int(KT[m]), LEADING)):
+                            acc = Tg[m, j, k, n]
+                            for i in range(n):
+                                acc += Tg[m, j, k, i] * y[i]
+                            top += k * (k - 1) * (k - 2) * (k - 3) * abs(acc)
+                        suspect = low - top * frac ** 4 / 384.0 <= -tol
             if suspect:
                 watch[n_watch] = j
                 n_watch += 1
@@ -592,7 +605,8 @@ class ModeTable:
     def _allocate(self, capacity):
         n, ns = self.n, self.nslot
         shapes = {"H": (), "look": (), "PhiT": (n, n), "gam": (n,), "AT": (n, n), "c": (n,), "G": (ns, n),
-                  "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "Gd": (ns, 3, n + 1), "Fb": (ns, 4), "inv_d": (n + 1,), "Tg": (ns, MAX_TERMS, n + 1), "KT": (), "settleT": (n, n)}
+                  "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "Gd": (ns, 3, n + 1), "Fb": (ns, 6), "inv_d": (n + 1,),
+                  "Tg": (ns, MAX_TERMS, n + 1), "KT": (), "settleT": (n, n)}
         old = getattr(self, "H", None)
         for name, shape in shapes.items():
             new = np.zeros((capacity, *shape))
@@ -696,11 +710,13 @@ class ModeTable:
         MAX_TERMS do not reach round-off (the kernel then takes the state's
         series); rows (nslot, 3, n + 1) giving the second, fourth and fifth
         derivatives at the step's start from (y, 1); bounds per guard (F4, C4,
-        F6, C6): the k-th derivative over the step is at most F_k max |z_i|
+        F6, C6, R4, Q4): the k-th derivative over the step is at most F_k max |z_i|
         (i < n) + C_k |z_n|, each the smaller of the series of exp(B s) term by
         term in norms, sum_(i >= k) |T_i| i! / (i - k)! (s <= 1), and the
         bound from B's eigenvectors (:meth:`_modal_bounds`), which is tighter
-        where fast decays make B's norm far larger than its eigenvalues."""
+        where fast decays make B's norm far larger than its eigenvalues; then
+        the same split of sum_(i >= LEADING) |T_i| i! / (i - 4)!, the fourth
+        derivative's terms past those the kernel evaluates."""
         grow = np.abs(B).sum(axis=1).max()  # ||x B||_1 <= ||x||_1 grow
         terms = np.zeros((len(R), MAX_TERMS, R.shape[1]))
         terms[:, 0] = term = R
@@ -727,7 +743,10 @@ class ModeTable:
                                           + norms[:, last] * f[-1]) * (1.0 + 1e-9)  # the rounding of the products
         if grow > 2.0:  # below, the norm series is within e^grow of the modal bound, which costs an eigensolve
             bounds = np.minimum(bounds, ModeTable._modal_bounds(R, B))
-        return K, rows, bounds
+        # the fourth derivative's terms from LEADING on (the first are evaluated in the kernel), to round-off
+        weight = factorial[LEADING:K] / factorial[LEADING - 4:K - 4] if K > LEADING else np.zeros(0)
+        rest = np.einsum("jic,i->jc", norms[:, LEADING:max(K, LEADING)], weight) * (1.0 + 1e-9)
+        return K, rows, np.hstack([bounds, rest])
 
     @staticmethod
     def _modal_bounds(R, B):
