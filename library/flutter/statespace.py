@@ -89,7 +89,8 @@ def _accepted(p, q):
 
 class _Reduced:
     """The eigenproblem of A on the n coordinates, for lag states with a
-    diagonal block (each lag state decays at its own rate d, Roger's form).
+    diagonal block (each lag state decays at its own rate d, Roger's form)
+    or one of chains (lags in series, below).
 
     With y = [q, v, z] and A = [[0, I, 0], [Aq, Av, Az], [Zq, Zv, diag(d)]] an
     eigenvalue p has v = p q and z = (p - d)^-1 (Zq + p Zv) q, so
@@ -105,20 +106,28 @@ class _Reduced:
     solves per root instead of the whole (n + n + nz)-square eigenproblem.
     :meth:`static` is the matrix whose determinant changes sign where A has a
     root through zero (static divergence).
+
+    Lags in series (clustered Roger lags, components/roger_aero.py's chains: group k driven by
+    group k - 1 through N_k) are eliminated in their own realization: a term t runs from the group
+    j where it enters to the group k where it acts, its matrix Az_k N_k .. N_j+1 Zq_j and its factor
+    -1 / prod_i (p - d_i) over the groups on the way (`paths`, (terms, K), True on the way). The
+    product of well-scaled factors is exact where a partial-fraction form (paths the identity)
+    cancels coefficients 1e5 times larger than the sum (lags 1 % apart).
     """
 
-    def __init__(self, stack, rates, live=None):
+    def __init__(self, stack, rates, live=None, paths=None):
         n = self.n = stack.shape[1]
-        self.stack, self.rates = stack, rates
-        self.live = np.arange(2 + 2 * rates.size) if live is None else np.asarray(live)
+        self.stack, self.rates, self.paths = stack, rates, paths
+        self.terms = rates.size if paths is None else paths.shape[0]  # of P (and of Q)
+        self.live = np.arange(2 + 2 * self.terms) if live is None else np.asarray(live)
         # Frobenius norms of I and the live terms: T's scale without an SVD per speed
         self._norms = np.concatenate([[math.sqrt(n)], np.sqrt(np.einsum("kij,kij->k", stack, stack))])
 
     @classmethod
-    def of_terms(cls, terms, rates):
-        """From all the terms [Av, Aq, P_k, Q_k] (2 + 2K, n, n), keeping those not zero."""
+    def of_terms(cls, terms, rates, paths=None):
+        """From all the terms [Av, Aq, P_t, Q_t] (2 + 2 terms, n, n), keeping those not zero."""
         live = np.flatnonzero(np.abs(terms).reshape(terms.shape[0], -1).max(axis=1) > 0)
-        return cls(terms[live], rates, live)
+        return cls(terms[live], rates, live, paths)
 
     def _terms(self, first, count, factors=None):
         """Terms first..first + count - 1 of [Av, Aq, P_k, Q_k], zero where not live, each times
@@ -139,29 +148,37 @@ class _Reduced:
 
     @functools.cached_property
     def P(self):
-        return self._terms(2, self.rates.size)
+        return self._terms(2, self.terms)
+
+    @functools.cached_property
+    def Q(self):
+        return self._terms(2 + self.terms, self.terms)
 
     @functools.cached_property
     def R(self):
-        """P_k + d_k Q_k (K, n, n): T'(p) q's lag terms are -R_k q / (p - d_k)^2."""
-        K = self.rates.size
-        return self.P + self._terms(2 + K, K, self.rates)
+        """P_k + d_k Q_k (K, n, n): T'(p) q's lag terms are -R_k q / (p - d_k)^2 (diagonal block)."""
+        return self.P + self._terms(2 + self.terms, self.terms, self.rates)
 
-    @staticmethod
-    def applies(A, n):
-        """True when the lag block is diagonal (with no lag states, trivially)."""
-        Zz = A[2 * n:, 2 * n:]
-        return not np.any(Zz - np.diag(np.diag(Zz)))
+    def _path_factors(self, p):
+        """Of chains: each term's 1 / prod_i (p - d_i) over its path and sum_i 1 / (p - d_i), (m, terms)."""
+        inv = 1.0 / (p[:, None] - self.rates[None, :])
+        phi = np.prod(np.where(self.paths[None], inv[:, None, :], 1.0), axis=2)
+        return phi, inv @ self.paths.T.astype(float)
 
     def static(self):
-        """-T(0) = Aq - sum_k P_k / d_k (lag rates nonzero): det A = det(diag(d))
-        det(-T(0)) up to sign, and the lag rates keep their sign."""
-        return self.Aq - np.einsum("k,kij->ij", 1.0 / self.rates, self.P) if self.rates.size else self.Aq.copy()
+        """-T(0) = Aq - sum_k P_k / d_k (lag rates nonzero; of chains prod_i (-1 / d_i) over each
+        term's path): det A = det(diag(d)) det(-T(0)) up to sign, and the lag rates keep their sign."""
+        if not self.rates.size:
+            return self.Aq.copy()
+        if self.paths is None:
+            return self.Aq - np.einsum("k,kij->ij", 1.0 / self.rates, self.P)
+        return self.Aq + np.einsum("t,tij->ij", self._path_factors(np.zeros(1))[0][0], self.P)
 
     def _coefficients(self, p):
         """The factors of I and the live terms in T(p), shape (m, 1 + live): of [I, Av, Aq, P_k, Q_k]
-        they are p^2, -p, -1, -1 / (p - d_k), -p / (p - d_k)."""
-        inv = 1.0 / (p[:, None] - self.rates[None, :])
+        they are p^2, -p, -1, -1 / (p - d_k), -p / (p - d_k) (of chains -phi_t, -p phi_t, phi_t
+        the product of 1 / (p - d_i) over term t's path)."""
+        inv = 1.0 / (p[:, None] - self.rates[None, :]) if self.paths is None else self._path_factors(p)[0]
         one = np.ones_like(p)
         return np.column_stack([p**2, -p, -one, -inv, -p[:, None] * inv])[:, np.concatenate([[0], 1 + self.live])]
 
@@ -175,12 +192,19 @@ class _Reduced:
         T = (c.real @ stack + 1j * (c.imag @ stack)).reshape(m, n, n)
         T[:, np.arange(n), np.arange(n)] += coefficients[:, :1]
         dTq = 2 * p[:, None] * q - (q.real @ self.Av.T + 1j * (q.imag @ self.Av.T))
-        if self.rates.size:
+        if self.rates.size and self.paths is None:
             K = self.rates.size
             inv = 1.0 / (p[:, None] - self.rates[None, :])  # (m, K)
             R = self.R.reshape(K * n, n)
             Rq = (R @ q.real.T + 1j * (R @ q.imag.T)).reshape(K, n, m)  # (P_k + d_k Q_k) q
             dTq += np.einsum("kim,mk->mi", Rq, inv**2)
+        elif self.rates.size:
+            # d/dp of -phi (P + p Q), phi' = -phi s: phi s P + (p phi s - phi) Q
+            phi, s = self._path_factors(p)
+            for terms, factor in ((self.P, phi * s), (self.Q, p[:, None] * phi * s - phi)):
+                stack = terms.reshape(-1, n)
+                Mq = (stack @ q.real.T + 1j * (stack @ q.imag.T)).reshape(self.terms, n, m)
+                dTq += np.einsum("tim,mt->mi", Mq, factor)
         return T, dTq, np.abs(coefficients) @ self._norms
 
     def continue_roots(self, p0, q0, iterations=12):
@@ -418,6 +442,10 @@ class _Reduction:
     in V (:class:`_StateMatrix`), so are Aq, Av, the rates (degree 3) and P_k,
     Q_k (degree 6): their coefficients are formed once and a speed costs a few
     sums of n-square matrices.
+
+    Groups in series (each driven by at most one other, no loop: Roger's chained lags) are
+    eliminated along their chains (:class:`_Reduced`'s paths), their terms formed at each speed;
+    `applies` is False for any other coupling of the lag states (the sweep then solves all roots).
     """
 
     def __init__(self, matrices, n):
@@ -436,8 +464,10 @@ class _Reduction:
             members = np.flatnonzero(group == k)
             self.index[k, :members.size] = members
         self.first = first
+        self.paths = self._chains(A)
+        self.applies = self.paths is not False
         c = matrices.coefficients
-        if c is None:
+        if c is None or self.paths is not None:
             self.polynomial = None
             return
         Aq, Av, Az, Zq, Zv = (np.stack([self._blocks(ci)[i] for ci in c]) for i in range(5))
@@ -450,6 +480,43 @@ class _Reduction:
                 stack[i + j, 2 + K:] += np.einsum("aks,ksb->kab", Az[i], Zv[j])
         live = np.flatnonzero(np.abs(stack).max(axis=(0, 2, 3)) > 0)
         self.polynomial = (np.ascontiguousarray(stack[:, live]), c[:, 2 * n + first, 2 * n + first], live)
+
+    def _chains(self, A):
+        """None for a diagonal lag block; for groups in series the terms' (end group, path from it
+        back to the group it enters by) and `paths` (terms, K) as :class:`_Reduced` takes them;
+        False for any other lag block."""
+        Zz = A[2 * self.n:, 2 * self.n:]
+        if not np.any(Zz - np.diag(np.diag(Zz))):
+            return None
+        K = self.first.size
+        N = self._couplings(A)
+        driver = [None] * K
+        for k in range(K):
+            inner = N[k, k]
+            others = [j for j in range(K) if j != k and np.any(N[k, j])]
+            if np.any(inner - np.diag(np.diag(inner))) or len(others) > 1:
+                return False
+            driver[k] = others[0] if others else None
+        routes = []
+        for k in range(K):
+            route = [k]
+            while driver[route[-1]] is not None:
+                if len(route) > K:
+                    return False  # a loop of groups
+                route.append(driver[route[-1]])
+            routes += [(k, route[:length]) for length in range(1, len(route) + 1)]
+        paths = np.zeros((len(routes), K), dtype=bool)
+        for t, (_, route) in enumerate(routes):
+            paths[t, route] = True
+        self.routes = routes
+        return paths
+
+    def _couplings(self, A):
+        """The lag block gathered by groups: N[k, j] (K, K, s, s) drives group k by group j."""
+        n = self.n
+        Zz = np.zeros((A.shape[0] - 2 * n + 1,) * 2)  # one zero row and column more (the padding)
+        Zz[:-1, :-1] = A[2 * n:, 2 * n:]
+        return Zz[self.index[:, None, :, None], self.index[None, :, None, :]]
 
     def _blocks(self, A):
         """Aq, Av and the lag blocks gathered by group: Az (n, K, s), Zq and Zv (K, s, n)."""
@@ -466,6 +533,17 @@ class _Reduction:
         Aq, Av, Az, Zq, Zv = self._blocks(A)
         n = self.n
         rates = np.diag(A[2 * n:, 2 * n:])[self.first]
+        if self.paths is not None:
+            N = self._couplings(A)
+            P, Q = [], []
+            for k, route in self.routes:
+                gq, gv = Zq[route[-1]], Zv[route[-1]]  # (s, n), into the group the term enters by
+                for later, earlier in zip(route[-2::-1], route[:0:-1]):
+                    gq, gv = N[later, earlier] @ gq, N[later, earlier] @ gv
+                P.append(Az[:, k] @ gq)
+                Q.append(Az[:, k] @ gv)
+            return _Reduced.of_terms(np.concatenate([Av[None], Aq[None], np.array(P), np.array(Q)]), rates,
+                                     self.paths)
         return _Reduced.of_terms(np.concatenate([Av[None], Aq[None], np.einsum("aks,ksb->kab", Az, Zq),
                                                  np.einsum("aks,ksb->kab", Az, Zv)]), rates)
 
@@ -650,7 +728,7 @@ def statespace_method(system, speeds, *, mode=None, damping_threshold=1e-8, cros
         "tracked" (default): only the tracked roots, continued by Newton's
         method from the last speed on the coordinates' eigenproblem
         (:class:`_Reduced`, the lag states eliminated; needs lag states with a
-        diagonal block, else "all" is used), the whole eigenproblem solved
+        diagonal block or in chains (Roger's clustered lags), else "all" is used), the whole eigenproblem solved
         only where a continuation fails. "all": every eigenvalue at every
         speed (LAPACK), the tracked modes picked among them. Both give the
         same roots to 1e-9 and the same crossings to ``crossing_rtol``
@@ -683,8 +761,9 @@ def statespace_method(system, speeds, *, mode=None, damping_threshold=1e-8, cros
     weight = system.at(speed=0.0).matrices.M
     b = _semichord(system)
     matrices = _StateMatrix(system, mode, v[-1])
-    tracked = roots == "tracked" and _Reduced.applies(matrices(v[0]), n)
-    reduction = _Reduction(matrices, n) if tracked else None
+    reduction = _Reduction(matrices, n) if roots == "tracked" else None
+    tracked = reduction is not None and reduction.applies
+    reduction = reduction if tracked else None
     tracking = dict(min_mac=min_mac, margin=margin, max_refinements=max_refinements)
 
     references = []  # the last reference solved from
