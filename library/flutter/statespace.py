@@ -444,8 +444,8 @@ class _Reduction:
     sums of n-square matrices.
 
     Groups in series (each driven by at most one other, no loop: Roger's chained lags) are
-    eliminated along their chains (:class:`_Reduced`'s paths), their terms formed at each speed;
-    `applies` is False for any other coupling of the lag states (the sweep then solves all roots).
+    eliminated along their chains (:class:`_Reduced`'s paths), their terms polynomials of a degree
+    3 (1 + the groups on the way) at most; `applies` is False for any other coupling of the lag states (the sweep then solves all roots).
     """
 
     def __init__(self, matrices, n):
@@ -467,10 +467,18 @@ class _Reduction:
         self.paths = self._chains(A)
         self.applies = self.paths is not False
         c = matrices.coefficients
-        if c is None or self.paths is not None:
+        if c is None or self.paths is False:
             self.polynomial = None
             return
         Aq, Av, Az, Zq, Zv = (np.stack([self._blocks(ci)[i] for ci in c]) for i in range(5))
+        if self.paths is not None:
+            P, Q = self._chain_terms(Az, Zq, Zv, np.stack([self._couplings(ci) for ci in c]))
+            stack = np.zeros((max(P.shape[0], 4), 2 + 2 * P.shape[1], n, n))
+            stack[:4, 0], stack[:4, 1] = Av, Aq
+            stack[:P.shape[0], 2:2 + P.shape[1]], stack[:Q.shape[0], 2 + P.shape[1]:] = P, Q
+            live = np.flatnonzero(np.abs(stack).max(axis=(0, 2, 3)) > 0)
+            self.polynomial = (np.ascontiguousarray(stack[:, live]), c[:, 2 * n + first, 2 * n + first], live)
+            return
         K = first.size
         stack = np.zeros((7, 2 + 2 * K, n, n))  # the coefficients of _Reduced's stack in V
         stack[:4, 0], stack[:4, 1] = Av, Aq
@@ -511,6 +519,27 @@ class _Reduction:
         self.routes = routes
         return paths
 
+    def _chain_terms(self, Az, Zq, Zv, N):
+        """The chains' P_t and Q_t (degree, terms, n, n) as polynomials in V from the blocks' (of
+        :meth:`_blocks` and :meth:`_couplings`, a leading axis of degree: one matrix, degree 0)."""
+        def times(a, b):
+            out = np.zeros((a.shape[0] + b.shape[0] - 1, a.shape[1], b.shape[2]))
+            for i in range(a.shape[0]):
+                for j in range(b.shape[0]):
+                    out[i + j] += a[i] @ b[j]
+            return out
+
+        P, Q = [], []
+        for k, route in self.routes:
+            gq, gv = Zq[:, route[-1]], Zv[:, route[-1]]  # (s, n), into the group the term enters by
+            for later, earlier in zip(route[-2::-1], route[:0:-1]):
+                gq, gv = times(N[:, later, earlier], gq), times(N[:, later, earlier], gv)
+            P.append(times(Az[:, :, k], gq))
+            Q.append(times(Az[:, :, k], gv))
+        degree = max(t.shape[0] for t in P)
+        return tuple(np.stack([np.pad(t, ((0, degree - t.shape[0]), (0, 0), (0, 0))) for t in terms], axis=1)
+                     for terms in (P, Q))
+
     def _couplings(self, A):
         """The lag block gathered by groups: N[k, j] (K, K, s, s) drives group k by group j."""
         n = self.n
@@ -534,16 +563,8 @@ class _Reduction:
         n = self.n
         rates = np.diag(A[2 * n:, 2 * n:])[self.first]
         if self.paths is not None:
-            N = self._couplings(A)
-            P, Q = [], []
-            for k, route in self.routes:
-                gq, gv = Zq[route[-1]], Zv[route[-1]]  # (s, n), into the group the term enters by
-                for later, earlier in zip(route[-2::-1], route[:0:-1]):
-                    gq, gv = N[later, earlier] @ gq, N[later, earlier] @ gv
-                P.append(Az[:, k] @ gq)
-                Q.append(Az[:, k] @ gv)
-            return _Reduced.of_terms(np.concatenate([Av[None], Aq[None], np.array(P), np.array(Q)]), rates,
-                                     self.paths)
+            P, Q = self._chain_terms(Az[None], Zq[None], Zv[None], self._couplings(A)[None])
+            return _Reduced.of_terms(np.concatenate([Av[None], Aq[None], P[0], Q[0]]), rates, self.paths)
         return _Reduced.of_terms(np.concatenate([Av[None], Aq[None], np.einsum("aks,ksb->kab", Az, Zq),
                                                  np.einsum("aks,ksb->kab", Az, Zv)]), rates)
 
@@ -551,8 +572,9 @@ class _Reduction:
         if self.polynomial is None:
             return self.of_matrix(self.matrices(speed))
         stack, rates, live = self.polynomial
-        x = (speed / self.matrices.v_max) ** np.arange(7)
-        return _Reduced((x @ stack.reshape(7, -1)).reshape(stack.shape[1:]), x[:4] @ rates, live)
+        x = (speed / self.matrices.v_max) ** np.arange(stack.shape[0])
+        return _Reduced((x @ stack.reshape(stack.shape[0], -1)).reshape(stack.shape[1:]), x[:4] @ rates, live,
+                        self.paths)
 
 
 #: Points before the reference on which the tracked roots' predictor is a polynomial (its degree)
