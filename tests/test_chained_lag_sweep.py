@@ -36,6 +36,11 @@ def test_chained_lags_are_eliminated_exactly(stabilator):
         lags = np.diag(A[2 * n:, 2 * n:])
         expected = np.sum(np.log(np.abs(lags))) + np.linalg.slogdet(reduced.static())[1]
         assert np.linalg.slogdet(A)[1] == pytest.approx(expected, rel=1e-9, abs=1e-9)
+        # the terms as polynomials in V (the sweep's) are those of the compiled matrix, to the rounding of
+        # A(V)'s own polynomial fit (1e-12 of |A|, tests/test_statespace_scaling.py; measured 2e-15), here 1e-10
+        polynomial = reduction(speed)
+        assert np.abs(polynomial.stack - reduced.stack).max() <= 1e-10 * np.abs(reduced.stack).max()
+        assert np.abs(polynomial.static() - reduced.static()).max() <= 1e-10 * np.abs(reduced.static()).max()
 
 
 def sweep(system, monkeypatch, **keywords):
