@@ -287,7 +287,10 @@ def fig2_setup():
 @benchmark("fig2-exact-propagator")
 def bench_fig2_exact(repeat):
     system, case, script = fig2_setup()
-    tight = system.simulate(FIG2_T, case.initial, rtol=1e-11, atol=1e-15)
+    # the reference is CVODE named: the default solver here is the exact propagator itself, which made this
+    # error read 0. CVODE's global error over 600 s and 435 restarts at rtol 1e-11 is 1e-9 to 1.3e-8 s
+    # (by path and atol), the floor of what this error can show
+    tight = system.simulate(FIG2_T, case.initial, solver="cvode", rtol=1e-11, atol=1e-15)
 
     def ours():
         return system.simulate(FIG2_T, case.initial, solver="exact").event_times()
@@ -304,7 +307,8 @@ def bench_fig2_exact(repeat):
 
     return dict(ours_s=t_ours, baseline_s=t_base, error=error(times), baseline_error=error(base),
                 note=f"exact matrix-exponential propagation vs a solve_ivp DOP853 script at rtol 1e-7; error = "
-                     f"largest switch-time difference (s) from CVODE at rtol 1e-11; {ref.size} switches")
+                     f"largest switch-time difference (s) from CVODE at rtol 1e-11 (itself 1e-9 to 1e-8 s off); {ref.size} "
+                     "switches")
 
 
 # -- scale: random N-mode wings with 4 Roger lags (n = 6N states), tests/models.py ---------------------
