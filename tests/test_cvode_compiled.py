@@ -81,33 +81,24 @@ def test_amplitude_limit_stops_where_the_exact_propagator_does():
     assert abs(t[1] - t[0]) < 1e-6 and abs(t[2] - t[0]) < 1e-6
 
 
-def test_divergence_fails_with_the_time_and_nothing_on_stdout(capfd):
+@pytest.mark.parametrize("compiled, failure", [(True, "reached max_num_steps"), (False, "the step fell below")])
+def test_divergence_fails_with_the_time(capfd, compiled, failure):
     # Fung's section at 3000 ft/s grows as exp(sigma t), sigma the largest real part of its eigenvalues, from
     # 0.1 deg: the states overflow near t = ln(DBL_MAX / 0.1 deg) / sigma, where CVODE's steps collapse and it
-    # fails; within 2 s (ln of the state matrix's norm over sigma, about 1 s, and the mode shape)
+    # fails; within 2 s (ln of the state matrix's norm over sigma, about 1 s, and the mode shape). On Python
+    # callbacks scikit-sundae steps one step a call without output times, so its max_num_steps never ended
+    # this run (it spun at t + h = t for minutes): the callbacks' watch stops it
     case = load_case("fung-bridge-freeplay")
     system = case.compile().at(speed=3000.0)
     sigma = system.eigenvalues().real.max()
-    with pytest.raises(ae.SolverError, match=r"CVODE failed at t = \d+\.\d+: reached max_num_steps") as info:
-        system.simulate(100.0, case.initial, solver="cvode", compiled=True)
+    with pytest.raises(ae.SolverError, match=rf"CVODE failed at t = \d+\.\d+: {failure}") as info:
+        system.simulate(100.0, case.initial, solver="cvode", compiled=compiled)
     overflow = (np.log(np.finfo(float).max) - np.log(np.radians(0.1))) / sigma
     assert abs(info.value.t - overflow) < 2.0
     assert info.value.partial.status == "incomplete"
     out, err = capfd.readouterr()
-    assert out == "" and "SUNDIALS" not in err and "WARNING" not in err
-
-
-def test_divergence_on_python_callbacks_ends_with_the_time():
-    # scikit-sundae steps one step a call when no output times lie ahead, so its max_num_steps never ends
-    # this run (it spun at t + h = t for minutes): the callbacks' watch stops it where the states overflow,
-    # the same instant as the compiled path's test above (same bound, same reason)
-    case = load_case("fung-bridge-freeplay")
-    system = case.compile().at(speed=3000.0)
-    sigma = system.eigenvalues().real.max()
-    with pytest.raises(ae.SolverError, match=r"CVODE failed at t = \d+\.\d+: the step fell below") as info:
-        system.simulate(100.0, case.initial, solver="cvode", compiled=False)
-    overflow = (np.log(np.finfo(float).max) - np.log(np.radians(0.1))) / sigma
-    assert abs(info.value.t - overflow) < 2.0
+    if compiled:  # SUNDIALS' own messages kept for the error (scikit-sundae lets them print; --json redirects them)
+        assert out == "" and "SUNDIALS" not in err and "WARNING" not in err
 
 
 def test_max_num_steps_failure_of_one_segment():

@@ -31,6 +31,7 @@ a build hash); :func:`available` says why they cannot be used when they cannot
 import ctypes
 import glob
 import importlib.util
+import itertools
 import os
 import weakref
 from pathlib import Path
@@ -381,26 +382,22 @@ class CompiledCvode:
         tret = ctypes.c_double(t0)
         ts, ys = [t0], [np.array(y0, dtype=float)]
         y, step = self._handles["y"], lib.CVode
-        if tspan.size == 2:
-            for _ in range(self.max_num_steps):  # one step a call: CVODE's own count restarts at every call
-                flag = step(mem, t_end, y, tret, CV_ONE_STEP)
-                if flag < 0:
-                    break
-                ts.append(tret.value)
-                ys.append(self._y.copy())
-                if flag in (CV_TSTOP_RETURN, CV_ROOT_RETURN):
-                    break
-            else:
-                flag = -1
+        every_step = tspan.size == 2
+        if every_step:  # one step a call: CVODE's own count restarts at every call, so the count is ours
+            calls = itertools.repeat((t_end, CV_ONE_STEP), self.max_num_steps)
         else:
-            for tout in tspan[1:]:
-                flag = step(mem, float(tout), y, tret, CV_NORMAL)
-                if flag < 0:
-                    break
-                ts.append(tret.value)
-                ys.append(self._y.copy())
-                if flag in (CV_TSTOP_RETURN, CV_ROOT_RETURN):
-                    break
+            calls = ((float(tout), CV_NORMAL) for tout in tspan[1:])
+        for tout, task in calls:
+            flag = step(mem, tout, y, tret, task)
+            if flag < 0:
+                break
+            ts.append(tret.value)
+            ys.append(self._y.copy())
+            if flag in (CV_TSTOP_RETURN, CV_ROOT_RETURN):
+                break
+        else:
+            if every_step:
+                flag = -1
         roots = None
         if flag == CV_ROOT_RETURN:
             self._call("CVodeGetRootInfo", lib.CVodeGetRootInfo(mem, self._rootsfound.ctypes.data), tret.value)
