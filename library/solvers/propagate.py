@@ -643,9 +643,10 @@ class ModeTable:
         aug = np.zeros((n + 1, n + 1))
         aug[:n, :n], aug[:n, n] = A, c
         h = self.step if self.step is not None else self._sampling_step(aug)
-        # balanced first (a diagonal similarity by powers of 2, exact): a realization with rows of 1e15 against
-        # lag states of 1e-13, as Roger's fit of the stabilator, loses digits in expm otherwise (its switch
-        # times went 7e-4 s off CVODE's over 2 s, balanced 2e-7 s)
+        # balanced first (a diagonal similarity by powers of 2, exact): a badly scaled realization loses digits
+        # in expm otherwise (Roger's stabilator fit, rows of 4e15 before its lag states were put in their
+        # coordinates' units: switch times 7e-4 s off CVODE's over 2 s, balanced 2e-7 s); what is left there is
+        # the structure's own spread (unit rows against omega^2 of 1e7)
         B, (d, _) = scipy.linalg.matrix_balance(aug * h, permute=False, separate=True)
         E = scipy.linalg.expm(B) * d[:, None] / d[None, :]
         self.inv_d[m] = 1.0 / d
