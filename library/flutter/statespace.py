@@ -151,10 +151,6 @@ class _Reduced:
         return self._terms(2, self.terms)
 
     @functools.cached_property
-    def Q(self):
-        return self._terms(2 + self.terms, self.terms)
-
-    @functools.cached_property
     def R(self):
         """P_k + d_k Q_k (K, n, n): T'(p) q's lag terms are -R_k q / (p - d_k)^2 (diagonal block)."""
         return self.P + self._terms(2 + self.terms, self.terms, self.rates)
@@ -174,11 +170,14 @@ class _Reduced:
             return self.Aq - np.einsum("k,kij->ij", 1.0 / self.rates, self.P)
         return self.Aq + np.einsum("t,tij->ij", self._path_factors(np.zeros(1))[0][0], self.P)
 
-    def _coefficients(self, p):
+    def _coefficients(self, p, phi=None):
         """The factors of I and the live terms in T(p), shape (m, 1 + live): of [I, Av, Aq, P_k, Q_k]
         they are p^2, -p, -1, -1 / (p - d_k), -p / (p - d_k) (of chains -phi_t, -p phi_t, phi_t
-        the product of 1 / (p - d_i) over term t's path)."""
-        inv = 1.0 / (p[:, None] - self.rates[None, :]) if self.paths is None else self._path_factors(p)[0]
+        the product of 1 / (p - d_i) over term t's path, `phi` if given)."""
+        if self.paths is None:
+            inv = 1.0 / (p[:, None] - self.rates[None, :])
+        else:
+            inv = self._path_factors(p)[0] if phi is None else phi
         one = np.ones_like(p)
         return np.column_stack([p**2, -p, -one, -inv, -p[:, None] * inv])[:, np.concatenate([[0], 1 + self.live])]
 
@@ -186,25 +185,27 @@ class _Reduced:
         """T(p) (m, n, n), T'(p) q (m, n) and the scale of T(p) (m,), the sum of its terms'
         norms, for roots p (m,) and shapes q (m, n)."""
         n, m = self.n, p.size
-        coefficients = self._coefficients(p)
+        chained = self.rates.size and self.paths is not None
+        phi, s = self._path_factors(p) if chained else (None, None)
+        coefficients = self._coefficients(p, phi)
         # T(p) of m roots is one product: their coefficients (m, live) times the real stack
         stack, c = self.stack.reshape(-1, n * n), coefficients[:, 1:]
         T = (c.real @ stack + 1j * (c.imag @ stack)).reshape(m, n, n)
         T[:, np.arange(n), np.arange(n)] += coefficients[:, :1]
+        if chained:
+            # T'(p) as T(p), one product: of [Av, Aq, P_t, Q_t] the factors -1, 0 and, d/dp of
+            # -phi (P + p Q) with phi' = -phi s, phi s and p phi s - phi
+            one = np.ones_like(p)
+            d = np.column_stack([-one, 0 * one, phi * s, p[:, None] * phi * s - phi])[:, self.live]
+            dT = (d.real @ stack + 1j * (d.imag @ stack)).reshape(m, n, n)
+            return T, 2 * p[:, None] * q + (dT @ q[..., None])[..., 0], np.abs(coefficients) @ self._norms
         dTq = 2 * p[:, None] * q - (q.real @ self.Av.T + 1j * (q.imag @ self.Av.T))
-        if self.rates.size and self.paths is None:
+        if self.rates.size:
             K = self.rates.size
             inv = 1.0 / (p[:, None] - self.rates[None, :])  # (m, K)
             R = self.R.reshape(K * n, n)
             Rq = (R @ q.real.T + 1j * (R @ q.imag.T)).reshape(K, n, m)  # (P_k + d_k Q_k) q
             dTq += np.einsum("kim,mk->mi", Rq, inv**2)
-        elif self.rates.size:
-            # d/dp of -phi (P + p Q), phi' = -phi s: phi s P + (p phi s - phi) Q
-            phi, s = self._path_factors(p)
-            for terms, factor in ((self.P, phi * s), (self.Q, p[:, None] * phi * s - phi)):
-                stack = terms.reshape(-1, n)
-                Mq = (stack @ q.real.T + 1j * (stack @ q.imag.T)).reshape(self.terms, n, m)
-                dTq += np.einsum("tim,mt->mi", Mq, factor)
         return T, dTq, np.abs(coefficients) @ self._norms
 
     def continue_roots(self, p0, q0, iterations=12):
