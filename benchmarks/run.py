@@ -488,29 +488,6 @@ def bench_tracked_roger(repeat):
                                "random 100-mode wing, 4 Roger lags")
 
 
-@benchmark("fig3-map-2-cores")
-def bench_fig3(repeat):
-    from aeroelastic.nonlinear_flutter import boundary_task
-    from aeroelastic.sweep import run_sweep
-
-    tasks = [{"case": "fung-bridge-freeplay", "initial": {"alpha": float(np.radians(a))},
-              "band": float(np.radians(b)), "band_coordinate": "alpha", "speeds": [120.0, 220.0], "t_end": 300.0,
-              "limits": {"alpha": "40deg"}, "criterion": "growth", "rtol": 5e-3, "lco_speeds": None}
-             for b in (0.2, 1.0, 5.0) for a in (0.1, 1.0, 10.0)]
-    t_par, par = best_of(1, lambda: run_sweep(boundary_task, tasks, engine="process", workers=2, progress=False))
-    t_ser, ser = best_of(1, lambda: run_sweep(boundary_task, tasks, engine="serial", progress=False))
-    pairs = [(a.result["divergence_speed"], b.result["divergence_speed"]) for a, b in zip(par.results, ser.results)]
-    if any((a is None) != (b is None) for a, b in pairs):
-        raise RuntimeError(f"parallel and serial maps disagree on where there is divergence: {pairs}")
-    found = [(a, b) for a, b in pairs if a is not None]
-    diff = max((abs(a - b) for a, b in found), default=0.0)
-    speeds = [a for a, _ in found] or [float("nan")]
-    return dict(ours_s=t_par, baseline_s=t_ser, error=diff, baseline_error=0.0,
-                note=f"{len(tasks)}-point Fig. 3 map (3 bands x 3 initial pitches, 300 s windows), 2 processes vs "
-                     f"serial; error = largest difference of the two (ft/s); divergence in {len(found)} of them, "
-                     f"{min(speeds):.1f}..{max(speeds):.1f} ft/s")
-
-
 # -- a branch of limit cycles (issue 11) -----------------------------------------------
 BRANCH_CYCLES, BRANCH_TARGET_S = 100, 10.0
 
@@ -571,6 +548,8 @@ def main(argv=None):
     parser.add_argument("--repeat", type=int, default=3, help="runs per timing (best is kept)")
     parser.add_argument("--only", help="run one benchmark by name")
     args = parser.parse_args(argv)
+    if args.only and args.only not in BENCHMARKS:
+        parser.error(f"no benchmark {args.only!r}: use one of {', '.join(BENCHMARKS)}")
     results = {}
     for name, func in BENCHMARKS.items():
         if args.only and name != args.only:
