@@ -75,7 +75,8 @@ def _roots(A, n):
 def _accepted(p, q):
     """Converged roots ``p`` (m,) and vectors ``q`` (m, n) as the full solve gives them (Im p >= 0,
     real roots real), with the mask of those flipped to their conjugate; None when a root is not
-    finite or two coincide (the continuation has lost one: the caller falls back to the full solve)."""
+    finite or two coincide (the continuation has lost one: the caller falls back to the full solve).
+    The vectors come back as unit columns (n, m)."""
     scale = np.maximum(np.abs(p), 1.0)
     gaps = np.abs(p[:, None] - p[None, :])
     np.fill_diagonal(gaps, np.inf)
@@ -84,7 +85,8 @@ def _accepted(p, q):
     p = np.where(np.abs(p.imag) <= 1e-12 * np.abs(p), p.real + 0j, p)
     flip = p.imag < 0
     p[flip], q[flip] = p[flip].conj(), q[flip].conj()
-    return p, q, flip
+    q = q.T
+    return p, q / np.linalg.norm(q, axis=0), flip
 
 
 class _Reduced:
@@ -247,11 +249,7 @@ class _Reduced:
         else:
             return None
         accepted = _accepted(p, q)
-        if accepted is None:
-            return None
-        p, q, _ = accepted
-        q = q.T
-        return p, q / np.linalg.norm(q, axis=0)
+        return None if accepted is None else accepted[:2]
 
 
     def _residuals(self, p, q):
@@ -346,8 +344,7 @@ class _Reduced:
         kept = np.empty(m, dtype=object)  # a flipped root's factors are its conjugate's: dropped
         for j in range(m):
             kept[j] = None if flip[j] else (pool, slots[j])
-        q = q.T
-        return p, q / np.linalg.norm(q, axis=0), kept
+        return p, q, kept
 
 
 class _FactorPool:
