@@ -16,6 +16,7 @@ import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
 from ..errors import AnalysisError, ParameterError
+from ..kernels import use_numba
 from ..units import frequency_text
 from .result import Crossing, FlutterResult, damping_from_eigenvalues
 from .tracking import (COARSE_RATIO, ModeSet, find_crossings, find_divergence, pairing_cost, settled,
@@ -418,9 +419,7 @@ def _chord_solver(compiled=None):
     numba (a scipy call a root costs 0.1 ms of overhead, 100 times the solve at N = 100), or
     scipy's per root with ``AEROELASTIC_NUMBA=0`` or without numba; the same factors, the same
     steps up to the order of summation."""
-    from ..solvers.propagate import _use_numba
-
-    compiled = _use_numba() if compiled is None else bool(compiled)
+    compiled = use_numba() if compiled is None else bool(compiled)
     if compiled not in _SOLVERS:
         if compiled:
             import numba

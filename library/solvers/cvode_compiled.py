@@ -32,13 +32,13 @@ import ctypes
 import glob
 import importlib.util
 import itertools
-import os
 import weakref
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import SolverError
+from ..kernels import numba_requested
 
 #: CVODE's return flags (cvode.h) with the meaning a user can act on.
 FLAGS = {
@@ -68,10 +68,6 @@ _LIB = None
 
 class Unavailable(Exception):
     """The compiled path cannot run here (the reason is the message)."""
-
-
-def _numba_wanted():
-    return os.environ.get("AEROELASTIC_NUMBA", "1").strip().lower() not in ("0", "false", "no", "off")
 
 
 def _library_dir():
@@ -183,7 +179,7 @@ class _Library:
 def library():
     """The loaded :class:`_Library` (once a process); :class:`Unavailable` when it cannot be used."""
     global _LIB
-    if not _numba_wanted():
+    if not numba_requested():
         raise Unavailable("AEROELASTIC_NUMBA=0")
     if _LIB is None:
         try:

@@ -41,11 +41,11 @@ The same source runs compiled by numba or as plain Python over numpy arrays
 the order of summation in the matrix-vector products.
 """
 
-import os
 
 import numpy as np
 
 from ..errors import ParameterError, SolverError
+from ..kernels import use_numba
 
 #: Return codes of :func:`run`.
 DONE, SWITCH, EXCEEDED, OUT_FULL, EVENTS_FULL, NO_SERIES = range(6)
@@ -63,16 +63,6 @@ SERIES_GROWTH = 100.0
 #: norm): a fifth to a half of a stiff step's series
 LEADING = 20
 _EPS = np.finfo(float).eps
-
-
-def _use_numba():
-    if os.environ.get("AEROELASTIC_NUMBA", "1").strip().lower() in ("0", "false", "no", "off"):
-        return False
-    try:
-        import numba  # noqa: F401
-    except ImportError:
-        return False
-    return True
 
 
 def affine(M, x, b, out):
@@ -568,7 +558,7 @@ def kernel(compiled=None):
     """The batch step loop :func:`run_batch` (over :func:`run`), compiled by
     numba unless ``compiled`` is False (default: numba when importable and
     ``AEROELASTIC_NUMBA`` is not 0)."""
-    compiled = _use_numba() if compiled is None else bool(compiled)
+    compiled = use_numba() if compiled is None else bool(compiled)
     if compiled not in _KERNELS:
         _KERNELS[compiled] = _compile() if compiled else run_batch
     return _KERNELS[compiled]
