@@ -119,10 +119,10 @@ def test_time_formula_of_prescribed_motion_differentiates():
     x = time_expression("0.01*sin(5*t) + exp(-t)*cos(t)", "drive.position")
     assert sympy.simplify(x.diff(T) - (0.05 * sympy.cos(5 * T) - sympy.exp(-T) * (sympy.cos(T) + sympy.sin(T)))) == 0
     drive = PrescribedMotion("drive", position="0.01*sin(5*t)")
-    # x, x', x'' of 0.01 sin(5 t) at t = 0.3, analytically; both sides are a product of a constant and
-    # one libm sin or cos (<= 1 ulp each), so 1e-14 (45 eps) is the round-off of the evaluation
+    # x, x', x'' of 0.01 sin(5 t) at t = 0.3, analytically; each side rounds 5 t, one libm sin or cos, the
+    # constant's product (5 x 0.01, 25 x 0.01) and the last product: <= 1 ulp each, so 4 eps apart at most
     np.testing.assert_allclose(drive.motion(0.3), [0.01 * np.sin(1.5), 0.05 * np.cos(1.5), -0.25 * np.sin(1.5)],
-                               rtol=1e-14)
+                               rtol=4 * np.finfo(float).eps)
 
 
 @pytest.mark.parametrize("text, match", [

@@ -27,6 +27,7 @@ M = np.diag([MASS, INERTIA])
 K = np.diag([MASS * OMEGA_H2, INERTIA * OMEGA_ALPHA2])
 
 FLUTTER_SPEED, FLUTTER_HZ, DIVERGENCE_SPEED = 161.76, 0.1993, 232.3  # ft/s, Hz, ft/s
+CROSSING_RTOL = 1e-6  # relative tolerance of the flutter and divergence speeds (the methods' default)
 # the closed form behind the published 232.3: U_D = sqrt(mu r_alpha2 / (1 + 2a)) b omega_alpha
 DIVERGENCE_EXACT = np.sqrt(MU * R_ALPHA2 / (1 + 2 * A)) * B * np.sqrt(OMEGA_ALPHA2)  # 232.3404 ft/s
 # A coarse sweep keeps the file fast: every method refines the damping crossing
@@ -145,14 +146,17 @@ def test_modal_table_statespace_matches_fung(modal_results, fmt):
 
 
 @pytest.mark.parametrize("method", ["k", "pk", "statespace"])
-def test_npz_and_csv_give_the_same_answer(modal_results, method):
-    # to round-off: the CSV is written with 17 significant digits, so both files
-    # hold the same table (measured: identical to the last bit).
+def test_npz_and_csv_give_the_same_answer(tables, modal_results, method):
+    # the CSV is written with 17 significant digits, which round-trip a double: both files hold the
+    # same table to the last bit, so both runs do the same operations on the same numbers
+    read = [load_case(modal_case(tables, f'{fmt} = "fung.{fmt}"')).extras["gaf"] for fmt in ("npz", "csv")]
+    np.testing.assert_array_equal(read[0].Q, read[1].Q)
+    np.testing.assert_array_equal(read[0].k, read[1].k)
     npz, csv = modal_results["npz"][method], modal_results["csv"][method]
     for key in ("flutter_speed", "flutter_frequency_hz", "divergence_speed"):
-        # 17 digits round-trip a double exactly, so both runs see bit-identical tables and run the
-        # same operations: any difference is zero, and 1e-12 leaves ~4500 eps for a BLAS that reorders
-        assert getattr(csv, key) == pytest.approx(getattr(npz, key), rel=1e-12), key
+        # the results then differ at most by a BLAS that sums in another order (memory alignment), and a
+        # round-off change can at most flip the speed search's last bracket: its tolerance CROSSING_RTOL
+        assert getattr(csv, key) == pytest.approx(getattr(npz, key), rel=CROSSING_RTOL), key
 
 
 def test_modal_table_keeps_the_table_and_fits_it(tables):
@@ -277,6 +281,7 @@ def test_table_in_another_coordinate_order(tmp_path):
     ordered = case_flutter(load_case(modal_case(tmp_path, 'npz = "ordered.npz"')), "pk", None)
     reversed_ = case_flutter(load_case(modal_case(tmp_path, 'npz = "reversed.npz"')), "pk", None)
     # the permuted matrices give the same roots up to the eigensolver's backward error (a few eps of
-    # |K|/|M| ~ 1 here, amplified by the crossing's slope dg/dV ~ 1e-2 per ft/s): 1e-12 is ~4500 eps
-    assert reversed_.flutter_speed == pytest.approx(ordered.flutter_speed, rel=1e-12)
+    # |K|/|M| ~ 1 here); that round-off can at most flip the speed search's last bracket, whose
+    # tolerance is CROSSING_RTOL (a wrong coordinate order moves the speed by percents)
+    assert reversed_.flutter_speed == pytest.approx(ordered.flutter_speed, rel=CROSSING_RTOL)
     assert reversed_.flutter_speed == pytest.approx(FLUTTER_SPEED, rel=2e-3)

@@ -12,6 +12,7 @@ from aeroelastic.errors import ParameterError
 from aeroelastic.transient.outputs import case_outputs, output_limits
 from aeroelastic.transient.simulation import simulate_batch
 
+EPS = np.finfo(float).eps
 BOUND, SPAN, STEP = 0.5, 0.12, 2e-4   # m, s, s (the reference's sampling step)
 START = {"pitch": "2deg"}             # tip at -0.039 m; growing past the flutter speed, 0.5 m near 0.079 s
 
@@ -45,22 +46,27 @@ def growing():
     return system, tip, limits, t_cross, slope
 
 
-def _stopped_at_the_bound(system, tip, solution):
+def _stopped_at_the_bound(system, tip, solution, slope):
     n = system.n_coordinates
     hit = solution.info["exceeded"]
     assert solution.status == "exceeded" and hit["name"] == "tip_deflection" and hit["quantity"] == "displacement"
     values = tip.values(system, solution.y[:, :n])
-    # the last state lies on the bound (the event's root, to round-off of c . x), every earlier one inside
-    assert abs(values[-1]) == pytest.approx(BOUND, rel=1e-11) and hit["value"] == pytest.approx(values[-1], rel=1e-12)
+    # the last state lies on the bound, every earlier one inside. c . x summed over n terms is exact to
+    # n eps |c| . |x|; the event's root is the guard's to that round-off, and CVODE's root to its time
+    # tolerance 100 eps (|t| + |h|) <= 200 eps t (SUNDIALS' rootfinding), moving c . x by the slope times it
+    dot = n * EPS * (np.abs(tip.row) @ np.abs(solution.y[-1, :n]))
+    assert abs(abs(values[-1]) - BOUND) <= 2 * dot + slope * 200 * EPS * hit["t"]
+    # the event's value is the same product on the full state (the lag states' weights are zero)
+    assert abs(hit["value"] - values[-1]) <= 2 * dot
     assert np.all(np.abs(values[:-1]) < BOUND)
     return hit["t"]
 
 
 @pytest.mark.parametrize("compiled", [True, False], ids=["numba", "numpy"])
 def test_the_exact_propagator_stops_at_the_crossing(growing, compiled):
-    system, tip, limits, t_cross, _ = growing
+    system, tip, limits, t_cross, slope = growing
     t = _stopped_at_the_bound(system, tip, system.simulate(SPAN, START, solver="exact", compiled=compiled,
-                                                           limits=limits))
+                                                           limits=limits), slope)
     # the same exponentials as the reference: the root of the guard's series against Brent's root, both to
     # round-off of states carried over ~400 steps (1e-13 relative at most) over a slope of 80 m/s: 1e-15 s;
     # 1e-12 s leaves room for other BLAS kernels (measured 4e-15 s)
@@ -72,7 +78,7 @@ def test_cvode_stops_at_the_crossing(growing, compiled):
     system, tip, limits, t_cross, slope = growing
     rtol = 1e-10
     t = _stopped_at_the_bound(system, tip, system.simulate(SPAN, START, solver="cvode", compiled=compiled,
-                                                           rtol=rtol, limits=limits))
+                                                           rtol=rtol, limits=limits), slope)
     # CVODE's root of c . x on its own solution: the time is off by the state's global error over the slope,
     # rtol per step grown over the run's ~1e3 steps at most: 1e3 rtol |c . x| / slope = 6e-10 s
     # (measured 1.3e-13 s compiled, 1.0e-13 s through scikit-sundae)
@@ -80,14 +86,14 @@ def test_cvode_stops_at_the_crossing(growing, compiled):
 
 
 def test_a_batch_stops_each_member_at_its_own_crossing(growing):
-    system, tip, limits, t_cross, _ = growing
+    system, tip, limits, t_cross, slope = growing
     alone = system.simulate(SPAN, {"pitch": "3deg"}, solver="exact", limits=limits)
     runs = simulate_batch(system, SPAN, [START, {"pitch": "3deg"}], solver="exact", limits=limits)
     # stepped as one (B, n) array, the members in one mode by one matrix-matrix product, each member is its
     # run alone to the products' round-off (the batch tests' 1e-10 s on switch times), the first the crossing
-    assert _stopped_at_the_bound(system, tip, runs[0]) == pytest.approx(t_cross, abs=1e-12)
-    assert _stopped_at_the_bound(system, tip, runs[1]) == pytest.approx(_stopped_at_the_bound(system, tip, alone),
-                                                                       abs=1e-10)
+    assert _stopped_at_the_bound(system, tip, runs[0], slope) == pytest.approx(t_cross, abs=1e-12)
+    assert _stopped_at_the_bound(system, tip, runs[1], slope) == pytest.approx(
+        _stopped_at_the_bound(system, tip, alone, slope), abs=1e-10)
 
 
 def test_a_bound_inside_the_start_and_bad_bounds_are_refused(growing):
