@@ -326,8 +326,9 @@ def emit(out_t, out_y, n_out, t, y, peak, keep_from):
 def screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, watch, v, given):
     """The guards of mode m that can fall within the step from y (values g, rates dg) to the step's end (gn,
     dgn) into ``watch``; their number. ``on`` marks the guards that start on their surface, rising. With
-    ``given``, the derivative rows and Taylor terms of the guards at y are read from ``v`` (one row of
-    :func:`run_gemm`'s ``Y ST + S0``, :meth:`ModeTable.screen_rows`), else made from y."""
+    ``given``, the guards' values, rates and derivative rows at y are read from ``v`` (one row of
+    :func:`run_gemm`'s ``Y ST + S0``, :meth:`ModeTable.screen_rows`), else made from y; the Taylor terms
+    are made from y either way (few steps need them: a product for every step costs more than on those)."""
     n, nslot = y.shape[0], g.shape[0]
     n_watch = 0
     size = -1.0
@@ -362,12 +363,9 @@ def screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, 
                     # of the rest (a stiff mode at a long step, where the bounds above are far too wide)
                     top = Fb[m, j, 4] * size + Fb[m, j, 5] * inv_d[m, n]
                     for k in range(4, min(int(KT[m]), LEADING)):
-                        if given:
-                            acc = v[(k + 1) * nslot + j]
-                        else:
-                            acc = Tg[m, j, k, n]
-                            for i in range(n):
-                                acc += Tg[m, j, k, i] * y[i]
+                        acc = Tg[m, j, k, n]
+                        for i in range(n):
+                            acc += Tg[m, j, k, i] * y[i]
                         top += k * (k - 1) * (k - 2) * (k - 3) * abs(acc)
                     suspect = low - top * frac ** 4 / 384.0 <= -tol
         if suspect:
@@ -671,8 +669,8 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
     """:func:`run_batch` with the members in one mode stepped together: the
     step of every member of mode m whose step crosses nothing is one
     matrix-matrix product ``Y[group] Phi(h)' + gamma`` (BLAS's), and the
-    guards' values, rates, derivative rows and leading Taylor terms at the
-    new states one more, ``Z ST + S0`` (:meth:`ModeTable.screen_rows`); each
+    guards' values, rates and derivative rows at the new states one more,
+    ``Z ST + S0`` (:meth:`ModeTable.screen_rows`); each
     member's guards are then screened as :func:`run` screens them
     (:func:`screen`) from those numbers.
     A member whose guards may fall within the step, whose run ends within
@@ -842,8 +840,7 @@ class ModeTable:
         n, ns = self.n, self.nslot
         shapes = {"H": (), "look": (), "PhiT": (n, n), "gam": (n,), "AT": (n, n), "c": (n,), "G": (ns, n),
                   "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "Gd": (ns, 3, n + 1), "Fb": (ns, 6), "inv_d": (n + 1,),
-                  "Tg": (ns, MAX_TERMS, n + 1), "KT": (), "settleT": (n, n), "ST": (n, ns * (LEADING + 1)),
-                  "S0": (ns * (LEADING + 1),)}
+                  "Tg": (ns, MAX_TERMS, n + 1), "KT": (), "settleT": (n, n), "ST": (n, 5 * ns), "S0": (5 * ns,)}
         old = getattr(self, "H", None)
         for name, shape in shapes.items():
             new = np.zeros((capacity, *shape))
@@ -923,11 +920,11 @@ class ModeTable:
         return m
 
     def screen_rows(self, m):
-        """The rows (each applied to (y, 1)) of what :func:`screen` reads of a state in mode m, by blocks of
-        one row per guard slot: values, rates, the three derivative rows (``Gd``) and the Taylor terms 4 to
-        LEADING - 1 (``Tg``); (nslot (LEADING + 1), n + 1)."""
+        """The rows (each applied to (y, 1)) of what :func:`screen` reads of a state in mode m at every step,
+        by blocks of one row per guard slot: values, rates and the three derivative rows (``Gd``); (5 nslot,
+        n + 1)."""
         blocks = [np.hstack([self.G[m], self.g0[m][:, None]]), np.hstack([self.GA[m], self.Gc[m][:, None]])]
-        blocks += [self.Gd[m][:, k] for k in range(3)] + [self.Tg[m][:, k] for k in range(4, LEADING)]
+        blocks += [self.Gd[m][:, k] for k in range(3)]
         return np.concatenate(blocks)
 
     def _sampling_step(self, aug):
