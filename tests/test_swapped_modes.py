@@ -12,6 +12,7 @@ yet both are undamped at every speed, so no labelling of them flutters.
 """
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -61,7 +62,7 @@ def test_swapped_undamped_modes_leave_no_flutter(steady_bridge, method):
     atol = max(eig_atol(system.at(speed=float(speed)).state_matrix()[0]) for speed in v[below])
     assert np.abs(result.eigenvalues[below].real).max() <= atol
     # the frequencies cross at V_x = 191.37 ft/s, inside the stretch the tracking could not settle
-    lo, hi = (float(x) for x in result.settled.split("between ")[1].split(" even")[0].split(" and "))
+    lo, hi = (float(x) for x in re.search(r"between ([\d.]+) ft/s and ([\d.]+) ft/s even", result.settled).groups())
     assert lo < v_cross < hi
     # no labelling of undamped roots flutters: "none", with that evidence; the divergence is V_D (1e-6)
     assert result.flutter_speed is None and result.undecided is None
@@ -106,3 +107,32 @@ def test_only_the_swaps_are_cleared_by_the_evidence():
     assert undecided([], swaps, evidence) is None and settled([], swaps, None) is None
     onset = [Crossing("flutter", 0, 100.0, 1.0, 0.1, 1, 1j)]
     assert undecided(onset, reasons) is None and settled(onset, swaps, evidence) is None
+
+
+def test_swaps_above_the_flutter_onset_leave_it_standing():
+    # up to the first onset every root was tracked without doubt, so its crossing stands whatever the
+    # labels above it; a doubt met below it (or at an unknown place, or on a sweep in another parameter
+    # than the speed) could hide an earlier onset, and settles nothing
+    onset = [Crossing("flutter", 0, 100.0, 1.0, 0.1, 1, 1j), Crossing("flutter", 0, 120.0, 1.0, 0.1, -1, 1j),
+             Crossing("flutter", 1, 90.0, 1.0, 0.1, -1, 1j)]   # a recovery below it is no onset
+    above = Doubts(["ambiguous between 101 m/s and 102 m/s"], ["ambiguous between 101 m/s and 102 m/s"],
+                   [(101.0, 102.0)])
+    text = settled(onset, above, speed_unit="m/s")
+    assert text.startswith("ambiguous between 101 m/s and 102 m/s; all above the flutter speed 100 m/s")
+    assert undecided(onset, above) is None
+    below = Doubts(above, above.swaps, [(99.0, 101.0)])
+    assert settled(onset, below, speed_unit="m/s") is None
+    assert settled(onset, above) is None                       # a sweep in k: its spans are no speeds
+    assert settled(onset, Doubts(above, above.swaps), speed_unit="m/s") is None   # where unknown
+
+
+def test_the_tracking_warning_carries_its_span_and_unit():
+    # two roots that meet with one shape at x = 1: no pairing is clear there
+    from aeroelastic.flutter.tracking import ModeSet, track_modes, tracking_doubts
+
+    def solve(x, reference):
+        return ModeSet(np.array([1j * (1 + x), 1j * (3 - x)]), np.ones((2, 2)) + 0j)
+
+    with pytest.warns(ModeSwapWarning, match=r"between [\d.]+ m/s and [\d.]+ m/s"), tracking_doubts() as reasons:
+        track_modes(np.linspace(0.0, 2.0, 5), solve, describe=lambda x: f"{x:.6g} m/s")
+    assert reasons.spans and all(0.0 <= lo < hi <= 2.0 for lo, hi in reasons.spans)

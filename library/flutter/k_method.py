@@ -108,7 +108,7 @@ def k_method(model, *, k=None, damping_threshold=1e-8, crossing_rtol=1e-6, coupl
     solve = Ticker("flutter (k): reduced frequencies solved", ks.size).counting(problem)  # progress on stderr
     with tracking_doubts() as doubts:
         tracked = track_modes(ks, solve, weight=model.M, min_mac=min_mac, margin=margin,
-                              max_refinements=max_refinements).only_requested()
+                              max_refinements=max_refinements, describe=_k_text).only_requested()
     g = tracked.data("g")
     omega = tracked.data("omega")
     speeds = omega * model.semichord / ks[:, None]
@@ -140,6 +140,10 @@ def k_method(model, *, k=None, damping_threshold=1e-8, crossing_rtol=1e-6, coupl
                          eigenvectors=tracked.vectors, crossings=crossings,
                          speed_unit=model.speed_unit, length_unit=model.length_unit, labels=labels,
                          undecided=undecided(crossings, reasons, evidence), settled=settled(crossings, reasons, evidence))
+
+
+def _k_text(k):
+    return f"k = {k:.6g}"
 
 
 class _Eigenproblem:
@@ -257,7 +261,7 @@ def _flutter_crossings(model, ks, g, tracked, solve, active, threshold, rtol):
 
     with tracking_doubts() as refinements:  # a jump or a NaN instead of a crossing
         found = find_crossings(ks, g, lambda j, i, kk: damping_at(j, i, kk)[0],
-                               threshold=threshold, active=active, rtol=0.1 * rtol)
+                               threshold=threshold, active=active, rtol=0.1 * rtol, describe=_k_text)
     crossings = []
     for c in found:
         _, w = damping_at(c.mode, c.index, c.parameter)

@@ -295,7 +295,8 @@ def pk_method(model, speeds, *, k_static=None, rtol=1e-9, max_iter=200, damping_
     evidence = swaps_cannot_hide_flutter(tracked.values, g, ~real, damping_threshold) if reasons.swaps else None
     # an oscillatory root unstable from the start: its onset lies below the speeds, so "none" would be wrong
     for j in np.flatnonzero(~real[0] & (g[0] > damping_threshold))[::-1]:
-        reasons.insert(0, f"mode {j + 1} is already unstable at the first speed {points[0]:g} (g = {g[0, j]:.3g}): "
+        reasons.insert(0, f"mode {j + 1} is already unstable at the first speed {points[0]:g} {model.speed_unit} "
+                          f"(g = {g[0, j]:.3g}): "
                           "its flutter speed lies below the speeds; start lower")
     for speed, shape in find_divergence(points, pk.static_stiffness, rtol=crossing_rtol):
         step = 10 * crossing_rtol * speed
@@ -317,12 +318,16 @@ def pk_method(model, speeds, *, k_static=None, rtol=1e-9, max_iter=200, damping_
                          reduced_frequencies=k_final, eigenvectors=final.vectors,
                          crossings=crossings, speed_unit=model.speed_unit,
                          length_unit=model.length_unit, labels=labels,
-                         undecided=undecided(crossings, reasons, evidence), settled=settled(crossings, reasons, evidence))
+                         undecided=undecided(crossings, reasons, evidence),
+                         settled=settled(crossings, reasons, evidence, speed_unit=model.speed_unit))
 
 
 def _pk_sweep(pk, v, solve, model, damping_threshold, crossing_rtol, coupling_threshold, tracking):
     """The tracked p-k roots over speeds v and their flutter crossings."""
-    tracked = track_modes(v, solve, weight=model.M, **tracking, max_ratio=COARSE_RATIO)
+    def describe(speed):
+        return f"{speed:.6g} {model.speed_unit}"
+
+    tracked = track_modes(v, solve, weight=model.M, **tracking, max_ratio=COARSE_RATIO, describe=describe)
     sets, points = tracked.sets, tracked.parameters
     p = tracked.values
     real = tracked.data("real")
@@ -337,7 +342,7 @@ def _pk_sweep(pk, v, solve, model, damping_threshold, crossing_rtol, coupling_th
     active = model.aerodynamic_coupling(pk.vectors0, speeds=v[[0, -1]]) > coupling_threshold
     crossings = []
     for c in find_crossings(points, g, damping_at, threshold=damping_threshold, active=active,
-                            eligible=~real, rtol=crossing_rtol):
+                            eligible=~real, rtol=crossing_rtol, describe=describe):
         root, _, kk, _ = pk.solve_mode(c.parameter, c.mode, sets[c.index].data["k"][c.mode],
                                        sets[c.index])
         crossings.append(Crossing("flutter", c.mode, c.parameter, float(root.imag / (2 * math.pi)),

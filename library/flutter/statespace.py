@@ -722,7 +722,9 @@ def _structural_roots(system, mode, speed, n, solve_at, reduction, weight, track
         pick = cols[np.argsort(rows)]
         return ModeSet(w[pick], Xq[:, pick])
 
-    last = track_modes(densities, solve, weight=weight, **tracking, max_ratio=2.0).sets[-1]
+    unit = _units(system)[2]
+    last = track_modes(densities, solve, weight=weight, **tracking, max_ratio=2.0,
+                       describe=lambda density: f"density {density:.6g} {unit}").sets[-1]
     return ModeSet(last.values, last.vectors)  # the sweep in speed starts afresh from these
 
 
@@ -828,6 +830,12 @@ def statespace_method(system, speeds, *, mode=None, damping_threshold=1e-8, cros
         statics[speed] = r.static()
         return r
 
+    units = _units(system)
+    speed_unit, length_unit = speed_unit or units[0], length_unit or units[1]
+
+    def describe(speed):
+        return f"{speed:.6g} {speed_unit}"
+
     with tracking_doubts() as reasons:
         start = _structural_roots(system, mode, v[0], n, solve_at, reduction, weight, tracking)
 
@@ -837,20 +845,20 @@ def statespace_method(system, speeds, *, mode=None, damping_threshold=1e-8, cros
             return solve_at(speed, lambda: matrices(speed), lambda: reduced_at(speed), reference)
 
         solve = Ticker("flutter (state space): speeds solved", v.size).counting(solve)  # progress on stderr
-        tracked_modes = track_modes(v, solve, weight=weight, **tracking, max_ratio=COARSE_RATIO)
+        tracked_modes = track_modes(v, solve, weight=weight, **tracking, max_ratio=COARSE_RATIO, describe=describe)
         points, p = tracked_modes.parameters, tracked_modes.values
         g, _ = damping_from_eigenvalues(p, points[:, None], b)
         crossings = _flutter_crossings(tracked_modes, g, matrices, reduction, n, weight, b,
-                                       damping_threshold, crossing_rtol)
+                                       damping_threshold, crossing_rtol, describe)
     evidence = swaps_cannot_hide_flutter(p, g, p.imag > 0, damping_threshold) if reasons.swaps else None
     fit = _fitted_range(system)
     artefacts = _unstable_at_first_speed(system, mode, points[0], p[0], g[0], b, fit, damping_threshold, reasons)
     artefacts += _beyond_the_fit(crossings, fit)
     crossings += _divergences(points, p, matrices, reduction, statics, crossing_rtol)
-    kept = "; ".join(x for x in (settled(crossings, reasons, evidence), *artefacts) if x) or None
-    units = _units(system)
-    return _sweep_result(system, tracked_modes.only_requested(), b, fit, crossings, speed_unit or units[0],
-                         length_unit or units[1], undecided=undecided(crossings, reasons, evidence), settled=kept)
+    kept = "; ".join(x for x in (settled(crossings, reasons, evidence, speed_unit=speed_unit), *artefacts)
+                     if x) or None
+    return _sweep_result(system, tracked_modes.only_requested(), b, fit, crossings, speed_unit, length_unit,
+                         undecided=undecided(crossings, reasons, evidence), settled=kept)
 
 
 def _checked_speeds(system, speeds, roots):
@@ -867,7 +875,7 @@ def _checked_speeds(system, speeds, roots):
     return v
 
 
-def _flutter_crossings(tracked_modes, g, matrices, reduction, n, weight, b, threshold, rtol):
+def _flutter_crossings(tracked_modes, g, matrices, reduction, n, weight, b, threshold, rtol, describe):
     """The sign changes of the tracked roots' damping g, each refined in speed to `rtol` on the root
     solved again between the sweep's speeds (Newton from the line between the roots on either side
     on the reduced problem, else the whole eigenproblem's root nearest the tracked one)."""
@@ -893,7 +901,8 @@ def _flutter_crossings(tracked_modes, g, matrices, reduction, n, weight, b, thre
         return np.nan if root.imag == 0.0 else float(damping_from_eigenvalues(root, speed, b)[0])
 
     crossings = []
-    for c in find_crossings(points, g, damping_at, threshold=threshold, eligible=p.imag > 0, rtol=rtol):
+    for c in find_crossings(points, g, damping_at, threshold=threshold, eligible=p.imag > 0, rtol=rtol,
+                            describe=describe):
         root = root_at(c.mode, c.index, c.parameter)
         crossings.append(Crossing("flutter", c.mode, c.parameter, abs(root.imag) / (2 * math.pi),
                                   abs(root.imag) * b / c.parameter, c.direction, complex(root)))
@@ -1038,4 +1047,4 @@ def _units(system):
     from ..units import SYSTEMS
 
     u = SYSTEMS.get(system.units or "", {})
-    return u.get("speed", "speed unit"), u.get("length", "length unit")
+    return u.get("speed", "speed unit"), u.get("length", "length unit"), u.get("density", "density unit")

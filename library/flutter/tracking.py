@@ -41,18 +41,21 @@ _SHOWN = {}
 
 class Doubts(list):
     """The messages of the TrackingWarnings met (a list of str); ``swaps``: those of them that only
-    put the labels of tracked modes in doubt (:class:`ModeSwapWarning`)."""
+    put the labels of tracked modes in doubt (:class:`ModeSwapWarning`), and ``spans`` the
+    ``(from, to)`` sweep parameters between which each of them was met."""
 
-    def __init__(self, messages=(), swaps=()):
+    def __init__(self, messages=(), swaps=(), spans=()):
         super().__init__(messages)
         self.swaps = list(swaps)
+        self.spans = list(spans)
 
     def __add__(self, other):
-        return Doubts(list(self) + list(other), self.swaps + list(getattr(other, "swaps", [])))
+        return Doubts(list(self) + list(other), self.swaps + list(getattr(other, "swaps", [])),
+                      self.spans + list(getattr(other, "spans", [])))
 
     def prefixed(self, text):
         """The same doubts, each message after `text`."""
-        return Doubts([text + m for m in self], [text + m for m in self.swaps])
+        return Doubts([text + m for m in self], [text + m for m in self.swaps], self.spans)
 
 
 @contextlib.contextmanager
@@ -67,7 +70,13 @@ def tracking_doubts():
     for w in caught:  # shown once per place under the default filter, as if never caught
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno, registry=_SHOWN)
     reasons.extend(str(w.message) for w in caught if issubclass(w.category, TrackingWarning))
-    reasons.swaps.extend(str(w.message) for w in caught if issubclass(w.category, ModeSwapWarning))
+    swaps = [w.message for w in caught if issubclass(w.category, ModeSwapWarning)]
+    reasons.swaps.extend(str(m) for m in swaps)
+    reasons.spans.extend(getattr(m, "between", (-np.inf, np.inf)) for m in swaps)
+
+
+def _bare(x):
+    return f"{x:.6g}"
 
 
 def _onset(crossings):
@@ -84,13 +93,24 @@ def undecided(crossings, reasons, evidence=None):
     return None if _onset(crossings) or not kept else "; ".join(kept)
 
 
-def settled(crossings, reasons, evidence=None):
+def settled(crossings, reasons, evidence=None, *, speed_unit=None):
     """A flutter result's ``settled``: why the doubts about swapped modes met on the way do not
-    change its verdict (their messages and the `evidence`), or None."""
+    change its verdict (their messages and the `evidence`), or None.
+
+    With a flutter onset, and `speed_unit` given (the sweep's parameter is the airspeed), the doubts
+    met only above the first onset's speed do not change it either: up to it the roots were tracked
+    without doubt, so its crossing was found on unambiguous labels."""
     swaps = list(dict.fromkeys(getattr(reasons, "swaps", ())))
-    if not evidence or not swaps or _onset(crossings):
+    if not swaps:
         return None
-    return f"{'; '.join(swaps)}; {evidence}"
+    if _onset(crossings):
+        first = min(c.speed for c in crossings if c.kind == "flutter" and c.direction > 0)
+        spans = getattr(reasons, "spans", [])
+        if speed_unit is None or len(spans) < len(reasons.swaps) or not all(lo >= first for lo, _ in spans):
+            return None
+        return (f"{'; '.join(swaps)}; all above the flutter speed {first:.6g} {speed_unit}: up to it every "
+                "root was tracked without doubt, so it stands (only the labels of modes beyond it are in doubt)")
+    return f"{'; '.join(swaps)}; {evidence}" if evidence else None
 
 
 def swaps_cannot_hide_flutter(values, damping, eligible, threshold):
@@ -344,7 +364,7 @@ COARSE_RATIO = 1.25
 
 
 def track_modes(parameters, solve, *, weight=None, min_mac=0.5, margin=0.5, max_refinements=6,
-                max_ratio=None):
+                max_ratio=None, describe=None):
     """Solve at each point of a sweep and keep each mode's identity from point to point.
 
     Parameters
@@ -380,6 +400,9 @@ def track_modes(parameters, solve, *, weight=None, min_mac=0.5, margin=0.5, max_
         branch or lose its frequency, and the sign change of its damping
         across the step would be refined onto whichever zero lies in it, not
         the first one.
+    describe : callable, optional
+        ``describe(x) -> str``: a sweep point with its unit in warnings (e.g.
+        ``"396.1 m/s"``); the bare number by default.
 
     Returns
     -------
@@ -403,6 +426,7 @@ def track_modes(parameters, solve, *, weight=None, min_mac=0.5, margin=0.5, max_
     if int(max_refinements) != max_refinements or max_refinements < 0:
         raise ParameterError(f"max_refinements must be a non-negative integer, got {max_refinements!r}")
 
+    describe = describe or _bare
     points, sets, requested = [xs[0]], [solve(xs[0], None)], [True]
 
     def advance(x_to, depth, is_requested):
@@ -418,9 +442,10 @@ def track_modes(parameters, solve, *, weight=None, min_mac=0.5, margin=0.5, max_
             advance(x_to, depth + 1, is_requested)
             return
         if not identity_clear:
-            warnings.warn(f"mode tracking is ambiguous between {x_from:.6g} and {x_to:.6g} even "
-                          f"after {max_refinements} step halvings; modes may be swapped there",
-                          ModeSwapWarning, stacklevel=3)
+            doubt = ModeSwapWarning(f"mode tracking is ambiguous between {describe(x_from)} and {describe(x_to)} "
+                                    f"even after {max_refinements} step halvings; modes may be swapped there")
+            doubt.between = (float(x_from), float(x_to))
+            warnings.warn(doubt, stacklevel=3)
         points.append(x_to)
         sets.append(current.reordered(order))
         requested.append(is_requested)
@@ -461,7 +486,7 @@ class DampingCrossing:
 
 
 def find_crossings(parameters, damping, func, *, threshold=1e-8, active=None, eligible=None,
-                   rtol=1e-6):
+                   rtol=1e-6, describe=None):
     """Bracket the sign changes of each mode's damping and refine them.
 
     Parameters
@@ -483,6 +508,8 @@ def find_crossings(parameters, damping, func, *, threshold=1e-8, active=None, el
         oscillatory roots only); a bracket needs both ends eligible.
     rtol : float
         Relative tolerance of the refined parameter.
+    describe : callable, optional
+        ``describe(x) -> str``: a sweep point with its unit in warnings; the bare number by default.
 
     Returns
     -------
@@ -491,6 +518,7 @@ def find_crossings(parameters, damping, func, *, threshold=1e-8, active=None, el
         damping jumps (the tracked root switched branch) or has no value is
         left out with a RuntimeWarning.
     """
+    describe = describe or _bare
     xs = np.asarray(parameters, dtype=float)
     g = np.asarray(damping, dtype=float)
     if g.ndim != 2 or g.shape[0] != xs.size:
@@ -528,13 +556,13 @@ def find_crossings(parameters, damping, func, *, threshold=1e-8, active=None, el
                 root = brentq(f, lo, hi, xtol=xtol, rtol=max(0.25 * rtol, 4 * np.finfo(float).eps))
             except ValueError:
                 warnings.warn(f"damping of mode {j} has no value (NaN) somewhere between "
-                              f"{xs[i]:.6g} and {xs[i + 1]:.6g}; sign change not refined",
+                              f"{describe(xs[i])} and {describe(xs[i + 1])}; sign change not refined",
                               TrackingWarning, stacklevel=2)
                 continue
             # brentq also "converges" onto a jump; a true zero has a small residual.
             if abs(f(root)) > 1e-3 * max(abs(g0), abs(g1)) + threshold:
                 warnings.warn(f"damping of mode {j} jumps from {g0:.4g} to {g1:.4g} between "
-                              f"{xs[i]:.6g} and {xs[i + 1]:.6g} instead of crossing zero; "
+                              f"{describe(xs[i])} and {describe(xs[i + 1])} instead of crossing zero; "
                               "not counted as a crossing (refine the sweep there)",
                               TrackingWarning, stacklevel=2)
                 continue
