@@ -97,7 +97,8 @@ def test_mirrored_half_span_equals_the_whole_span_meshed(symmetry, shapes_at):
     # influence matrix of the same 30 boxes (the half mirrored, the whole meshed and moved: other roundings of
     # the corners, another order), to n eps cond of it (4.7 here) of the largest entry, a factor 4 for the
     # sums over the boxes that make Q
-    aic = _calc_qjjs()(whole.aerogrid(), [0.0], [kk / 0.5 for kk in k])[0]  # k_box = k / semichord
+    with np.errstate(all="ignore"):  # PanelAero divides by zero on its way to finite entries, as in the library
+        aic = _calc_qjjs()(whole.aerogrid(), [0.0], [kk / 0.5 for kk in k])[0]  # k_box = k / semichord
     bound = 4 * whole.n_boxes * EPS * max(np.linalg.cond(q) for q in aic) * np.abs(full.Q).max()
     np.testing.assert_allclose(half.Q, full.Q / 2, rtol=0, atol=bound)
 

@@ -212,7 +212,8 @@ def test_a_former_path_imported_first_leaves_relative_imports_quiet():
             "assert s.__spec__.name == 'aeroelastic.transient.simulation', s.__spec__.name\n"
             "from aeroelastic.casefiles import load_case\n"
             "simulate(load_case('freeplay-oscillator').compile(), 1.0, solver='exact')\n")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    # the timeout only guards against a hang: a cold numba cache on a loaded machine took over 120 s
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
 
 
