@@ -35,10 +35,10 @@ from ..errors import ParameterError
 from ..provenance import code_version
 from .gaf import GafTable, _check_grid, _positive_length
 from .gaf_cache import cache_key, cached_table
-from .planform import BoxMesh, Planform
+from .planform import BoxMesh, Panel, Planform
 from .theodorsen import _nonnegative
 
-__all__ = ["doublet_lattice_gaf", "box_forces", "beam_surface_gaf", "DEFAULT_K"]
+__all__ = ["doublet_lattice_gaf", "box_forces", "beam_surface_gaf", "surface_mesh", "DEFAULT_K"]
 
 _SYMMETRIES = ("symmetric", "antisymmetric", "none")
 # The modules whose code makes a table (its boxes' areas, the kernel's call, the table's own
@@ -259,9 +259,37 @@ def beam_surface_gaf(modes, beam, k=None, *, mach=0.0, chordwise=8, spanwise=20,
     Returns
     -------
     GafTable
+
+    Notes
+    -----
+    Hinged control surfaces of the modes (``modes.control_surfaces``) get box
+    edges on their hinge lines and at their span ends: the trapezoid is split
+    into panels at those ends (the spanwise boxes shared out by span) and the
+    chord at the hinges (the chordwise boxes shared out by chord, at least one
+    each), so no box straddles the discontinuity of a surface's rotation.
     """
-    planform = Planform.trapezoid(root_chord=beam.root_chord, tip_chord=beam.tip_chord, semispan=beam.semispan,
-                                  sweep_deg=beam.leading_edge_sweep_deg)
     b = 0.5 * beam.root_chord if semichord is None else semichord
-    return doublet_lattice_gaf(modes, planform, DEFAULT_K if k is None else k, semichord=b, mach=mach,
+    mesh = surface_mesh(beam, chordwise, spanwise, [surface for surface, _ in getattr(modes, "control_surfaces", ())])
+    return doublet_lattice_gaf(modes, mesh, DEFAULT_K if k is None else k, semichord=b, mach=mach,
                                chordwise=chordwise, spanwise=spanwise, cache=cache)
+
+
+def surface_mesh(beam, chordwise, spanwise, surfaces=()):
+    """The planform of a beam-rod surface for the doublet lattice: its trapezoid, or with hinged `surfaces`
+    (``TrailingEdgeFlap``) its boxes with edges on their hinge lines and at their span ends (a BoxMesh).
+
+    The trapezoid is split into panels at the surfaces' span ends (the `spanwise` boxes shared out by
+    span, at least one each) and the chord at their hinges (the `chordwise` boxes shared out by chord).
+    """
+    ends = np.unique([y for s in surfaces for y in s.span_limits if 0.0 < y < beam.semispan])
+    stations = np.r_[0.0, ends, beam.semispan]
+    chords = np.r_[beam.root_chord, np.asarray(beam.chord(ends), dtype=float), beam.tip_chord]
+    planform = Planform([Panel(chords[i], chords[i + 1], stations[i + 1] - stations[i], beam.leading_edge_sweep_deg)
+                         for i in range(stations.size - 1)])
+    if not surfaces:
+        return planform
+    if isinstance(spanwise, (int, np.integer)) and len(planform.panels) > spanwise:
+        raise ParameterError(f"spanwise = {spanwise} boxes cannot put box edges at the control surfaces' span ends "
+                             f"{(ends / beam.semispan).round(6).tolist()} (fractions): give at least "
+                             f"{len(planform.panels)}")
+    return planform.mesh(chordwise, spanwise, hinges=[s.hinge_fraction for s in surfaces])

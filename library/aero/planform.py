@@ -96,6 +96,36 @@ def _stations(n, spacing, kind):
     return np.sin(0.5 * np.pi * i)
 
 
+def _shared(total, lengths):
+    """`total` boxes shared out over pieces in proportion to their lengths, at least one each."""
+    share = np.asarray(lengths, float) / float(np.sum(lengths)) * total
+    counts = np.maximum(1, np.floor(share).astype(int))
+    while counts.sum() < total:  # the largest remainders get the boxes left over
+        counts[int(np.argmax(share - counts))] += 1
+    while counts.sum() > total:
+        counts[int(np.argmax(np.where(counts > 1, counts - share, -np.inf)))] -= 1
+    return counts
+
+
+def _chord_stations(n, spacing, hinges):
+    """n + 1 chordwise fractions with a station at every hinge fraction."""
+    try:
+        inner = np.unique(np.asarray(hinges, dtype=float))
+    except (TypeError, ValueError):
+        raise ParameterError(f"hinges must be chord fractions; got {hinges!r}") from None
+    if inner.ndim != 1 or not np.all((inner > 0.0) & (inner < 1.0)):
+        raise ParameterError(f"hinges must be chord fractions strictly between 0 and 1; got {hinges!r}")
+    if inner.size == 0:
+        return _stations(n, spacing, "chordwise")
+    edges = np.r_[0.0, inner, 1.0]
+    if n < edges.size - 1:
+        raise ParameterError(f"chordwise = {n} boxes cannot put box edges at the hinges {inner.tolist()} of the "
+                             f"chord: give at least {edges.size - 1}")
+    pieces = [lo + (hi - lo) * _stations(int(m), spacing, "chordwise")[:-1]
+              for lo, hi, m in zip(edges[:-1], edges[1:], _shared(n, np.diff(edges)))]
+    return np.r_[np.concatenate(pieces), 1.0]
+
+
 def _count(value, name):
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < 1:
         raise ParameterError(f"{name} must be an integer >= 1; got {value!r}")
@@ -158,7 +188,7 @@ class Planform:
         """Area of the half surface (length**2)."""
         return sum(p.area for p in self.panels)
 
-    def mesh(self, chordwise, spanwise, *, chordwise_spacing="uniform", spanwise_spacing="uniform"):
+    def mesh(self, chordwise, spanwise, *, chordwise_spacing="uniform", spanwise_spacing="uniform", hinges=()):
         """Divide the planform into boxes.
 
         Parameters
@@ -172,6 +202,11 @@ class Planform:
         chordwise_spacing, spanwise_spacing : {"uniform", "cosine"}
             Cosine chordwise crowds boxes at the leading and trailing edges;
             cosine spanwise crowds them at the tip.
+        hinges : sequence of float, optional
+            Fractions of the chord (0 to 1, from the leading edge) that must be box
+            edges on every panel (control surfaces' hinge lines): the chord is
+            split there and each piece gets its share of `chordwise` by length
+            (at least one box), spaced within it as `chordwise_spacing` says.
 
         Returns
         -------
@@ -185,12 +220,7 @@ class Planform:
             if total < len(self.panels):
                 raise ParameterError(f"spanwise = {total} boxes cannot cover {len(self.panels)} panels "
                                      "(at least one each)")
-            share = np.array([p.span for p in self.panels]) / self.semispan * total
-            counts = np.maximum(1, np.floor(share).astype(int))
-            while counts.sum() < total:  # the largest remainders get the boxes left over
-                counts[int(np.argmax(share - counts))] += 1
-            while counts.sum() > total:
-                counts[int(np.argmax(np.where(counts > 1, counts - share, -np.inf)))] -= 1
+            counts = _shared(total, [p.span for p in self.panels])
         else:
             counts = [_count(c, f"spanwise[{i}]") for i, c in enumerate(spanwise)]
             if len(counts) != len(self.panels):
@@ -199,7 +229,7 @@ class Planform:
         check_memory(_BYTES_PER_BOX * boxes, f"a mesh of {nc} x {int(np.sum(counts))} = {boxes} boxes",
                      "lower chordwise or spanwise")
         corners, surface = [], []
-        chord_frac = _stations(nc, chordwise_spacing, "chordwise")
+        chord_frac = _chord_stations(nc, chordwise_spacing, hinges)
         x_le, y, z, s = 0.0, 0.0, 0.0, 0.0
         for panel, ns in zip(self.panels, counts):
             span_frac = _stations(int(ns), spanwise_spacing, "spanwise")

@@ -8,6 +8,15 @@ at the strip's own reduced frequency ``k b / b_ref``; the generalized force of
 the modes is ``T^T Q_strip T`` integrated over the span by Gauss-Legendre
 quadrature. Strips are streamwise.
 
+Hinged control surfaces (``modes.control_surfaces``, pairs of a surface and its
+rotation in every mode): a strip within a surface's span range is Theodorsen's
+flapped section, its hinge ``c = surface.hinge_semichords`` aft of mid-chord,
+with the flap angle ``beta`` of the modes beside the plunge and pitch of the
+surface with its hinges locked (``modes.shapes(x, y, control_surfaces=False)``).
+The Gauss-Legendre rule is split at the surfaces' span ends (each piece its
+share of the points, at least 2), so the loads that start there are integrated
+as the smooth pieces they are.
+
 Sweep (simple sweep theory, the "cosine" correction): a strip of a wing whose
 quarter-chord line is swept by Lambda is taken as part of an infinite yawed
 wing. Only the velocity normal to the sweep line, V cos(Lambda), acts on the
@@ -92,16 +101,37 @@ def strip_gaf(modes, planform, k=None, *, semichord=None, mach=0.0, strips=40, c
         raise ParameterError(f"semichord must be positive, got {semichord!r}")
     # the Gauss-Legendre nodes are eigenvalues of a dense strips x strips matrix (a few copies)
     check_memory(4 * 8.0 * int(strips) ** 2, f"strips = {strips}", "lower strips (spanwise_boxes)")
-    eta, weight = np.polynomial.legendre.leggauss(int(strips))
-    y = 0.5 * planform.semispan * (eta + 1.0)
-    dy = 0.5 * planform.semispan * weight
+    surfaces = list(getattr(modes, "control_surfaces", ()))
+    y, dy = _span_rule(planform.semispan, int(strips), [e for s, _ in surfaces for e in s.span_limits])
     b = 0.5 * np.asarray(planform.chord(y), dtype=float)
-    w, slope = modes.shapes(np.asarray(planform.leading_edge(y), dtype=float) + b, y)
-    T = np.stack([-w, -slope])  # (2, n_modes, strips): plunge down and pitch nose up
+    x = np.asarray(planform.leading_edge(y), dtype=float) + b
+    w, slope = modes.shapes(x, y, control_surfaces=False) if surfaces else modes.shapes(x, y)
+    beta, hinge = np.zeros((modes.n_modes, y.size)), np.full(y.size, np.nan)
+    for surface, amounts in surfaces:
+        on = surface.on_span(y)
+        beta[:, on] += np.asarray(amounts, float)[:, None]
+        hinge[on] = surface.hinge_semichords
+    T = np.stack([-w, -slope, beta])  # (3, n_modes, strips): plunge down, pitch nose up, flap trailing edge down
     if sweep_correction:
         dy = dy * np.cos(_quarter_chord_sweep(planform, y))
     Q = np.zeros((len(k), modes.n_modes, modes.n_modes), dtype=complex)
     for j in range(y.size):
-        Qs = section_gaf(k * b[j] / b_ref, b=b[j], a=0.0, circulation=circulation)  # (nk, 2, 2)
-        Q += dy[j] * np.einsum("am,kab,bn->kmn", T[:, :, j], Qs, T[:, :, j])
+        flapped = not np.isnan(hinge[j])
+        Qs = section_gaf(k * b[j] / b_ref, b=b[j], a=0.0, c=hinge[j] if flapped else None,
+                         coordinates=("h", "alpha", "beta") if flapped else ("h", "alpha"),
+                         circulation=circulation)  # (nk, 3, 3) or (nk, 2, 2)
+        Tj = T[:Qs.shape[1], :, j]
+        Q += dy[j] * np.einsum("am,kab,bn->kmn", Tj, Qs, Tj)
     return GafTable(k, Q, coordinates=modes.names, semichord=b_ref, mach=0.0, name=name)
+
+
+def _span_rule(semispan, strips, ends):
+    """Gauss-Legendre points and weights over [0, semispan], one rule split at `ends` (span positions):
+    each piece its share of `strips` by length, at least 2 (the single rule of `strips` points without ends)."""
+    edges = np.unique(np.clip(np.r_[0.0, np.asarray(ends, float), semispan], 0.0, semispan))
+    y, dy = [], []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        eta, weight = np.polynomial.legendre.leggauss(max(2, int(round(strips * (hi - lo) / semispan))))
+        y.append(lo + 0.5 * (hi - lo) * (eta + 1.0))
+        dy.append(0.5 * (hi - lo) * weight)
+    return np.concatenate(y), np.concatenate(dy)

@@ -36,11 +36,11 @@ import numpy as np
 from .registry import register_table
 from ..errors import FileFormatError, ModelError, ParameterError
 from ..conditions.flight import check_mach
+from .control_surface import COMMON_KEYS, DECK_ONLY_KEYS, hinge_element, surface_tables
 from .section import _check_keys
 
 NASTRAN_KEYS = ("bulk", "modes", "spc", "structural_damping")
-SURFACE_KEYS = ("name", "panel", "chord_fraction", "span", "aesurf", "mass", "inertia", "hinge_stiffness",
-                "freeplay")
+SURFACE_KEYS = (*COMMON_KEYS, "chord_fraction", "span", *DECK_ONLY_KEYS)
 DECK_AERO_KEYS = ("model", "density", "mach", "reduced_frequencies", "rational", "lags", "n_lags")
 
 
@@ -83,30 +83,14 @@ def _deck(builder, table):
 
 def _control_surfaces(builder, tables, deck, modes, structure):
     """The [[control_surface]] blocks and their hinge elements; {name: (geometry, component)}."""
-    from aeroelastic.components import ControlSurface, FreeplaySpring, LinearSpring
+    from aeroelastic.components import ControlSurface
     from ..nastran.deck_aero import control_surface_inertia, read_panels
 
-    from .section import _angle, _attach
-
-    if not isinstance(tables, list):
-        raise FileFormatError(f"{builder.source}: control_surface must be an array of tables ([[control_surface]])")
     surfaces = {}
     panels = read_panels(deck) if tables else None
-    for index, table in enumerate(tables):
-        where = f"[[control_surface]] {index + 1}"
-        if not isinstance(table, dict):
-            raise FileFormatError(f"{builder.source}: {where} must be a table of keys; got {table!r}")
-        _check_keys(builder, "control_surface", table, SURFACE_KEYS)
-        where_on = ("aesurf",) if "aesurf" in table else ("chord_fraction", "span")
-        missing = [k for k in ("name", *where_on, "mass", "hinge_stiffness") if k not in table]
-        if missing:
-            raise FileFormatError(f"{builder.source}: {where} is missing {', '.join(missing)}")
-        name = table["name"]
-        if not isinstance(name, str) or not name.isidentifier() or name in surfaces:
-            raise FileFormatError(f"{builder.source}: {where} name = {name!r} must be a new identifier")
+    place = lambda table: ("aesurf",) if "aesurf" in table else ("chord_fraction", "span")  # noqa: E731
+    for where, name, table in surface_tables(builder, tables, SURFACE_KEYS, place):
         span = table.get("span", [0.0, 1.0])
-        if not (isinstance(span, list) and len(span) == 2):
-            raise FileFormatError(f"{builder.source}: {where} span must be [inboard, outboard] fractions; got {span!r}")
         by_route = {"panel", "chord_fraction", "span"} & set(table)
         label = table.get("aesurf")
         if "aesurf" in table and (not isinstance(label, str) or label not in panels.aesurf or by_route):
@@ -120,16 +104,10 @@ def _control_surfaces(builder, tables, deck, modes, structure):
             block = builder.add(ControlSurface(name, coordinates=structure.coordinates, masses=masses,
                                                displacements=shapes, hinge_arms=arms,
                                                inertia=table.get("inertia", 0.0)))
-            if "freeplay" in table:
-                hinge = FreeplaySpring(f"{name}_hinge", stiffness=table["hinge_stiffness"], quantity="rotation",
-                                       half_width=_angle(table["freeplay"], "rotation", f"{where} freeplay"))
-            else:
-                hinge = LinearSpring(f"{name}_hinge", stiffness=table["hinge_stiffness"], quantity="rotation")
         except (ParameterError, TypeError, ValueError) as exc:
             raise FileFormatError(f"{builder.source}: {where}: {exc}") from None
         builder.graph.connect(block.port, structure.port)
-        builder.add(hinge)
-        _attach(builder.graph, hinge, block.delta)
+        hinge_element(builder, where, name, table, block)
         surfaces[name] = (geometry, block)
     builder.extras["control_surfaces"] = {n: s[1] for n, s in surfaces.items()}
     return surfaces
@@ -159,11 +137,4 @@ def _deck_aerodynamics(builder, table, deck, modes, structure, surfaces):
     attach_rational(builder, table, gaf, ports, float(mach))
 
 
-def _control_surface(builder, table):
-    if "nastran" not in builder.data:
-        raise FileFormatError(f"{builder.source}: [[control_surface]] hinges part of a [nastran] deck's panel: add "
-                              "the [nastran] table")
-
-
 register_table("nastran", _deck, before_components=True)
-register_table("control_surface", _control_surface)

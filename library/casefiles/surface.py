@@ -13,6 +13,7 @@ import numpy as np
 
 from .registry import register_table
 from ..errors import FileFormatError, ParameterError
+from .control_surface import beam_control_surfaces
 from .piston import PISTON_KEYS, piston_options
 from ..conditions.flight import check_mach
 from .section import _attach, _check_keys, _nonlinear_elements
@@ -89,6 +90,7 @@ def _surface(builder, table):
     elif builder.data.get("nonlinear"):
         raise FileFormatError(f"{builder.source}: [[nonlinear]] on a [beam] acts on the pitch coordinate: add a "
                               "[pitch] table (the spindle and its actuator)")
+    modes, coordinates = beam_control_surfaces(builder, wing, modes, coordinates)
     if "aero" in builder.data:
         _aerodynamics(builder, builder.data["aero"], wing, modes, coordinates)
 
@@ -138,6 +140,9 @@ def _aerodynamics(builder, table, wing, modes, coordinates):
                               "\"piston\"")
     flight = require_density(builder, table)
     if model == "piston":
+        if modes.control_surfaces:
+            raise FileFormatError(f"{builder.source}: [aero] model = \"piston\" with a [[control_surface]]: piston "
+                                  "theory here has no hinged surfaces; use model = \"strip\" or \"dlm\"")
         return _piston_surface(builder, table, wing, modes, coordinates)
     piston_options(builder, {key: value for key, value in table.items() if key != "mach"}, model)
     if model == "strip" and "chordwise_boxes" in table:

@@ -364,14 +364,18 @@ class PlanformModes:
         The rigid rotation in every mode (rad); needs ``spindle``.
     spindle : (float, float), optional
         ``(x, sweep_deg)`` of the spindle axis at the root.
+    control_surfaces : sequence of (surface, (n_modes,) array), optional
+        Hinged surfaces (:class:`~aeroelastic.structures.trailing_edge_flap.TrailingEdgeFlap`)
+        and their rotation (rad) in every mode.
 
     Attributes
     ----------
     n_modes : int
     names : list of str
+    control_surfaces : list of (surface, (n_modes,) array)
     """
 
-    def __init__(self, beam, dofs, names, *, pitch=None, spindle=None):
+    def __init__(self, beam, dofs, names, *, pitch=None, spindle=None, control_surfaces=()):
         self.beam = beam
         self.dofs = np.asarray(dofs, dtype=float)
         self.names = list(names)
@@ -382,15 +386,36 @@ class PlanformModes:
         if np.any(self.pitch) and spindle is None:
             raise ParameterError("a rigid pitch part needs the spindle axis (x, sweep_deg)")
         self.spindle = spindle
+        self.control_surfaces = [(surface, np.asarray(amounts, dtype=float)) for surface, amounts in control_surfaces]
+        if any(amounts.shape != (self.n_modes,) for _, amounts in self.control_surfaces):
+            raise ParameterError(f"a control surface's rotations must be one per mode ({self.n_modes})")
 
-    def shapes(self, x, y):
-        """w (positive up) and dw/dx at planform points x, y (length); each (n_modes, npts)."""
+    def shapes(self, x, y, *, control_surfaces=True):
+        """w (positive up) and dw/dx at planform points x, y (length); each (n_modes, npts).
+
+        With ``control_surfaces=False`` the hinged surfaces' rotations are left out:
+        the motion of the surface as if every hinge were locked (strip theory's
+        section motion, to which it adds the flap angle itself)."""
         w, slope = self.beam.planform_shapes(x, y, self.dofs)
         if self.spindle is not None:
             wr, sr = rigid_pitch_field(x, y, *self.spindle)
             w = w + np.outer(self.pitch, wr)
             slope = slope + np.outer(self.pitch, sr)
+        for surface, amounts in self.control_surfaces if control_surfaces else ():
+            wf, sf = surface.field(x, y)
+            w = w + np.outer(amounts, wf)
+            slope = slope + np.outer(amounts, sf)
         return w, slope
+
+    def with_control_surfaces(self, surfaces):
+        """These modes and one more per hinged surface, its unit rotation (named by the surface)."""
+        n, extra = self.n_modes, len(surfaces)
+        grow = lambda values: np.r_[values, np.zeros(extra)]  # noqa: E731
+        hinged = [(s, grow(a)) for s, a in self.control_surfaces]
+        hinged += [(s, np.eye(n + extra)[n + i]) for i, s in enumerate(surfaces)]
+        return PlanformModes(self.beam, np.hstack([self.dofs, np.zeros((self.beam.n_dof, extra))]),
+                             [*self.names, *(s.name for s in surfaces)], pitch=grow(self.pitch),
+                             spindle=self.spindle, control_surfaces=hinged)
 
     def stations(self, eta):
         """Deflection, slope and twist of the beam part of every mode at span fractions eta,

@@ -24,8 +24,8 @@ class CaseModes:
         Mode shapes on the system's coordinates (columns), mass-normalized.
     coordinates : list of str
     kinds : list of str
-        ``bending``, ``torsion``, ``pitch`` or ``coupled`` on a lifting surface (the
-        share of the strain energy above 0.8); ``plunge``, ``pitch``, ``flap`` or the
+        ``bending``, ``torsion``, ``pitch``, ``flap`` (a control surface's rotation) or
+        ``coupled`` on a lifting surface (the share of the strain energy above 0.8); ``plunge``, ``pitch``, ``flap`` or the
         coordinate's name otherwise.
     shares : list of dict
         Share of each mode's strain energy by kind (the numbers `kinds` reads): what a
@@ -76,6 +76,7 @@ def case_modes(case):
     names = list(system.coordinates)
     energy = vectors * (K @ vectors)  # strain energy per coordinate, exact where K is block diagonal
     wing = case.extras.get("beam")
+    hinges = {block.delta.full_name for block in case.extras.get("control_surfaces", {}).values()}
     kinds, all_shares = [], []
     for j in range(len(omega)):
         e = np.clip(energy[:, j], 0.0, None)
@@ -93,13 +94,15 @@ def case_modes(case):
             all_shares.append(section)
             continue
         bending, torsion = wing.beam.energy_split(wing.phi)
-        shares = {"bending": 0.0, "torsion": 0.0, "pitch": 0.0}
+        shares = {"bending": 0.0, "torsion": 0.0, "pitch": 0.0, **dict.fromkeys(["flap"] if hinges else [], 0.0)}
         for i, name in enumerate(names):
             coordinate = name.split(".", 1)[-1]
             if name.startswith(f"{wing.name}.") and coordinate in wing.coordinates:
                 m = wing.coordinates.index(coordinate)
                 shares["bending"] += e[i] * bending[m]
                 shares["torsion"] += e[i] * torsion[m]
+            elif name in hinges:  # a control surface's rotation against its hinge spring
+                shares["flap"] += e[i]
             else:
                 shares["pitch"] += e[i]
         kinds.append(_kind(np.array(list(shares.values())) / total, list(shares)))
