@@ -23,6 +23,14 @@ def _surface(**keys):
     return lambda data: data["control_surface"][0].update(keys)
 
 
+def _near_flutter(edit):
+    """`edit`, and a p-k sweep over the speeds around the flutter only (the case's starts at 20 m/s)."""
+    def edited(data):
+        edit(data)
+        data["flutter"]["speeds"] = [110.0, 160.0, 11]
+    return edited
+
+
 def test_the_strip_theory_flap_terms_against_a_quadrature_of_theodorsens_flapped_section():
     case = load_case("goland-aileron")
     gaf, wing, flap = case.extras["gaf"], case.extras["beam"], case.extras["flaps"]["aileron"]
@@ -112,3 +120,204 @@ def test_the_mass_matrix_is_the_kinetic_energy_of_the_aileron_and_positive_defin
     # the assembly adds each entry's few contributions (modes, pitch, aileron) in its own order either side
     np.testing.assert_allclose(total, total.T, rtol=0, atol=4 * EPS * np.abs(total).max())
     assert np.linalg.eigvalsh(total).min() > 0.0
+
+
+def test_a_stiff_massless_hinge_gives_the_wings_own_flutter_speed():
+    def clean(data):
+        del data["control_surface"], data["output"], data["initial"]
+    wing = case_flutter(load_case("goland-aileron", edit=_near_flutter(clean)), "pk", **QUIET).flutter_speed
+    speeds = [case_flutter(load_case("goland-aileron", edit=_near_flutter(_surface(mass=0.0, inertia=1e-3,
+                                                                                   hinge_stiffness=k))),
+                           "pk", **QUIET).flutter_speed for k in (3e4, 3e5, 3e6)]
+    # a massless aileron adds no inertia to the modes, and held stiffly its deflection under the hinge moment
+    # vanishes like 1/K: the flutter speed tends to the clean wing's (137.29 m/s) at least 5 x a decade
+    # (measured 1.9e-3, 2.0e-4 and 1.1e-5 at 3e4, 3e5 and 3e6 N m/rad; at 3e7 the p-k solution's own
+    # tolerance, 7e-6, is reached)
+    errors = [abs(v - wing) / wing for v in speeds]
+    assert errors[1] < errors[0] / 5 and errors[2] < errors[1] / 5 and errors[2] < 5e-5, (wing, speeds)
+    assert wing == pytest.approx(137.3, abs=0.1)  # Goland's 137.2 m/s on this beam and strip model (goland)
+
+
+def test_a_free_hinge_is_a_rigid_mode_and_a_massless_aileron_leaves_the_wings_modes():
+    # no hinge stiffness (a linear hinge: a dead band needs a spring outside it): the aileron's rotation is a
+    # mode of zero frequency, the rotation alone (K [0, 1] = 0)
+    def free_hinge(data):
+        _surface(hinge_stiffness=0.0)(data)
+        del data["control_surface"][0]["freeplay"]
+        structure_only(data)
+    free = case_modes(load_case("goland-aileron", edit=free_hinge))
+    index = free.coordinates.index("aileron.delta")
+    assert free.omega[0] < 1e-6 * free.omega[1]
+    assert np.abs(free.vectors[:, 0]).argmax() == index
+    # no mass: the modes' own frequencies and the hinge's sqrt(K / I) of its added inertia, uncoupled
+    massless = case_modes(load_case("goland-aileron", edit=lambda d: (_surface(mass=0.0, inertia=0.5)(d),
+                                                                      structure_only(d))))
+    wing = load_case("goland-aileron", edit=structure_only).extras["beam"]
+    expected = np.sort(np.r_[wing.omega, np.sqrt(3000.0 / 0.5)])
+    # eigenvalues of a 5 x 5 pencil of diagonal blocks: round-off of a few eps of the largest (1e-12 bounds it)
+    np.testing.assert_allclose(massless.omega, expected, rtol=1e-12)
+
+
+def test_freeplay_alone_makes_the_limit_cycle_amplitude_proportional_to_the_gap():
+    amplitudes = []
+    for gap in (0.5, 1.0):
+        case = load_case("goland-aileron", edit=_surface(freeplay=f"{gap}deg"))
+        system = case.compile(speed=90.0)
+        run = system.simulate(t_end=4.0, initial={"aileron.delta": np.radians(4 * gap)}, solver="exact")
+        delta = run["aileron.delta"][run.t > 3.0]
+        amplitudes.append(0.5 * (delta.max() - delta.min()) / np.radians(gap))
+    # a linear system with a dead band and no preload is homogeneous of degree one: twice the gap and the start
+    # give twice the motion at every time. The exact propagator switches at the band's edges to its event
+    # tolerance (1e-10 of the switching time's scale), the only place the two runs differ beyond round-off
+    # (measured ratio 1 - 2e-16; the cycle is 1.85 x the gap)
+    assert amplitudes[1] == pytest.approx(amplitudes[0], rel=1e-8)
+    assert 1.2 < amplitudes[0] < 3.0
+
+
+def _aero(model, *, pitch=False, rational="roger"):
+    """goland-aileron with strip theory or a small doublet lattice, with or without a [pitch], by a rational form."""
+    def edit(data):
+        data["aero"]["rational"] = rational
+        if rational == "burkhart":
+            del data["aero"]["n_lags"]
+        if model == "dlm":
+            data["aero"].update(model="dlm", chordwise_boxes=4, spanwise_boxes=10,
+                                reduced_frequencies=[0.0, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 1.0])
+        if pitch:
+            data["pitch"] = {"spindle": 0.33, "stiffness": 2e6}
+        data["flutter"]["speeds"] = [20.0, 200.0, 46]
+    return edit
+
+
+@pytest.mark.parametrize("model, pitch, rational", [("strip", True, "burkhart"), ("strip", False, "minimum_state"),
+                                                    ("dlm", True, "roger"), ("dlm", False, "minimum_state")])
+def test_the_state_space_of_every_rational_form_flutters_where_p_k_on_the_table_does(model, pitch, rational,
+                                                                                      tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    case = load_case("goland-aileron", edit=_aero(model, pitch=pitch, rational=rational))
+    coordinates = case.extras["gaf"].coordinates
+    assert list(coordinates)[-1] == "aileron" and ("pitch" in coordinates) == pitch
+    pk, ss = (case_flutter(case, method, **QUIET) for method in ("pk", "statespace"))
+    # p-k reads the table, the state space its fit: the flutter speeds differ by about the fit's force error
+    # at the flutter's k, under 1 % for these fits (measured 0.01 to 0.43 %)
+    assert ss.flutter_speed == pytest.approx(pk.flutter_speed, rel=1e-2)
+    assert 90.0 < pk.flutter_speed < 140.0  # below the clean wing's (137 m/s strip, 155 m/s doublet lattice)
+
+
+def test_the_doublet_lattice_boxes_have_edges_on_the_hinge_and_the_span_ends():
+    case = load_case("goland-aileron", edit=structure_only)
+    wing, flap = case.extras["beam"], case.extras["flaps"]["aileron"]
+    # 7 chordwise boxes do not divide the chord at 75 %: 5 ahead of the hinge and 2 on the aileron do
+    mesh = surface_mesh(wing.beam, 7, 10, [flap])
+    x, y = mesh.surface[:, :, 0], mesh.surface[:, :, 1]
+    scale = 1e-12 * wing.beam.semispan  # the stations are a few products and sums of lengths: a few eps
+    aft = np.all(x >= flap.hinge_x(y) - scale, axis=1)
+    ahead = np.all(x <= flap.hinge_x(y) + scale, axis=1)
+    inside = np.all((y >= flap.span_limits[0] - scale) & (y <= flap.span_limits[1] + scale), axis=1)
+    outside = np.all((y <= flap.span_limits[0] + scale) | (y >= flap.span_limits[1] - scale), axis=1)
+    assert np.all(aft | ahead) and np.all(inside | outside)  # no box straddles the hinge or an end
+    assert np.count_nonzero(aft & inside) == 2 * 3 and mesh.n_boxes == 70
+    # the aligned boxes load the aileron nearer the converged lattice (32 chordwise boxes) than as many
+    # uniform boxes across the hinge, which smear its discontinuous rotation (measured 5.4 % against 10.7 %)
+    from aeroelastic.aero.dlm import doublet_lattice_gaf
+    from aeroelastic.aero.planform import Planform
+
+    modes = wing.planform_modes.with_control_surfaces([flap])
+    k, b = [0.0, 0.3], 0.5 * wing.beam.root_chord
+    column = lambda Q: np.r_[Q[:, :, -1].ravel(), Q[:, -1, :].ravel()]  # noqa: E731
+    fine = column(beam_surface_gaf(modes, wing.beam, k, chordwise=32, spanwise=10, cache=None).Q)
+    aligned = column(beam_surface_gaf(modes, wing.beam, k, chordwise=7, spanwise=10, cache=None).Q)
+    uniform = Planform.rectangular(chord=wing.beam.root_chord, semispan=wing.beam.semispan).mesh(7, 10)
+    smeared = column(doublet_lattice_gaf(modes, uniform, k, semichord=b, cache=None).Q)
+    assert np.abs(aligned - fine).max() < 0.7 * np.abs(smeared - fine).max()
+
+
+def test_the_doublet_lattice_aileron_column_converges_with_the_boxes():
+    case = load_case("goland-aileron", edit=structure_only)
+    wing, flap = case.extras["beam"], case.extras["flaps"]["aileron"]
+    modes = wing.planform_modes.with_control_surfaces([flap])
+
+    def column(chordwise, spanwise):
+        Q = beam_surface_gaf(modes, wing.beam, [0.0, 0.3], chordwise=chordwise, spanwise=spanwise, cache=None).Q
+        return np.r_[Q[:, :, -1].ravel(), Q[:, -1, :].ravel()]
+    # the pressure's singularity at the hinge makes the lattice converge at first order in the box size:
+    # each halving of the boxes halves the change (measured chordwise 7.6 % then 3.2 %, spanwise 2.0 % then
+    # 1.0 %); 0.6 allows for the pre-asymptotic coarse meshes
+    for meshes in (((4, 10), (8, 10), (16, 10)), ((4, 10), (4, 20), (4, 40))):
+        a, b, c = (column(*m) for m in meshes)
+        first, second = np.abs(b - a).max() / np.abs(c).max(), np.abs(c - b).max() / np.abs(c).max()
+        assert second < 0.6 * first and second < 0.05, (meshes, first, second)
+
+
+def test_strip_theory_and_the_doublet_lattice_agree_loosely_on_a_slender_wing_at_low_k():
+    case = load_case("goland-aileron", edit=lambda d: (structure_only(d), d["beam"].update(semispan=30.0)))
+    wing, flap = case.extras["beam"], case.extras["flaps"]["aileron"]
+    modes = wing.planform_modes.with_control_surfaces([flap])
+    k = [0.0, 0.05]
+    strip = strip_gaf(modes, wing.beam, k, strips=80).Q[1]
+    lattice = beam_surface_gaf(modes, wing.beam, k, chordwise=8, spanwise=40, cache=None).Q[1]
+    # aspect ratio 33 at k = 0.05: the aileron's own hinge moment is a local, nearly two-dimensional load
+    # (measured 0.6 % apart); its lift on the first bending mode is 13 % below strip theory's in the lattice,
+    # as the aileron spans only 9 m (aspect ratio 5 on its own) and the vortices that trail from its ends
+    # take lift off its strips, which strip theory does not see, and the lattice's first-order error at the
+    # hinge (8 chordwise boxes) is some 5 % of it: 10 % and 25 %
+    assert lattice[-1, -1] == pytest.approx(strip[-1, -1], rel=0.1)
+    assert lattice[0, -1] == pytest.approx(strip[0, -1], rel=0.25)
+    assert abs(lattice[0, -1]) < abs(strip[0, -1])
+
+
+@pytest.mark.parametrize("edit, message", [
+    (_surface(span=[0.9, 0.6]), r"aileron\.span = \[0\.9, 0\.6\] must satisfy 0 <= inboard < outboard <= 1"),
+    (_surface(span=[0.5, 1.2]), r"aileron\.span = \[0\.5, 1\.2\] must satisfy"),
+    (_surface(span=[0.6]), r"span must be \[inboard, outboard\] fractions"),
+    (_surface(chord_fraction=1.2), r"aileron\.chord_fraction = 1\.2 must lie strictly between 0 and 1"),
+    (_surface(chord_fraction=0.0), r"aileron\.chord_fraction = 0 must lie strictly between 0 and 1"),
+    (lambda d: d["control_surface"][0].pop("chord_fraction"), r"\[\[control_surface\]\] 1 is missing chord_fraction"),
+    (lambda d: d["control_surface"][0].pop("mass"), r"\[\[control_surface\]\] 1 is missing mass"),
+    (lambda d: d["control_surface"][0].pop("span"), r"is missing span"),
+    (_surface(panel=601), r"panel = 601 names a \[nastran\] deck's panel or AESURF: on a \[beam\]"),
+    (_surface(aesurf="AIL"), r"aesurf = 'AIL' names a \[nastran\] deck's panel or AESURF.*remove aesurf"),
+    (_surface(hinge_line=0.7), r"unknown key 'hinge_line' in \[control_surface\]"),
+    (_surface(mass=-1.0), r"aileron\.mass must be"),
+    (lambda d: d["control_surface"].append(dict(d["control_surface"][0], name="tab", span=[0.8, 1.0])),
+     r"tab\.span = \[0\.8, 1\.0\] overlaps aileron's \[0\.6, 0\.9\]"),
+    (lambda d: d["aero"].update(model="piston", mach=2.0), r"piston theory here has no hinged surfaces"),
+    (lambda d: d["aero"].update(model="dlm", spanwise_boxes=2), r"spanwise = 2 boxes cannot put box edges at the "
+                                                                  r"control surfaces' span ends \[0\.6, 0\.9\]"),
+    (lambda d: d["aero"].update(model="dlm", chordwise_boxes=1), r"chordwise = 1 boxes cannot put box edges at the "
+                                                                   r"hinges \[0\.75\]"),
+])
+def test_bad_control_surfaces_on_a_beam_are_named(edit, message):
+    with pytest.raises(FileFormatError, match=message):
+        load_case("goland-aileron", edit=edit)
+
+
+def test_every_command_runs_the_built_in_aileron_case(capsys):
+    import json
+
+    from aeroelastic.cli import main
+
+    def run(*args):
+        assert main([*args, "--json"]) == 0
+        return json.loads(capsys.readouterr().out)
+
+    modes = run("modes", "goland-aileron")
+    assert modes["coordinates"][-1] == "aileron.delta" and len(modes["frequencies_hz"]) == 5
+    statespace = case_flutter(load_case("goland-aileron"), "statespace", **QUIET).flutter_speed
+    flutter = run("flutter", "goland-aileron")
+    # p-k on the table against the state space of its Roger fit: the fit's error at the flutter (measured 0.1 %)
+    assert flutter["flutter_speed"] == pytest.approx(statespace, rel=1e-2)
+    simulated = run("simulate", "goland-aileron")
+    # released at 2 deg, the hinge's spring acts on the 1.5 deg past the band's edge: its moment is largest
+    # there, K (2 - 0.5) deg, to the product's rounding
+    hinge = simulated["outputs"]["hinge_moment"]
+    assert hinge["unit"] == "N m" and hinge["max_abs"] == pytest.approx(3000.0 * np.radians(1.5), rel=1e-12)
+    assert simulated["outcome"] == "limit_cycle"
+    # the bounded-force theorem proves divergence from the outer (spring-on) system's flutter speed, the state
+    # space's on the same matrices: two root finders on one crossing (the sweep's crossing_rtol 1e-6)
+    boundary = run("boundary", "goland-aileron", "--initial", "aileron.delta=2deg:2deg:1", "--speeds", "110:130",
+                   "--t-end", "1", "--engine", "serial", "--rtol", "0.05")  # a coarse bracket: the theorem is the check
+    assert boundary["divergence_speed"] == pytest.approx(statespace, rel=1e-6)
+    continued = run("continue", "goland-aileron", "--points", "3", "--marched", "0", "--speeds", "100:125:11")
+    assert continued["hopf"]["speed"] == pytest.approx(statespace, rel=1e-6)
+    assert continued["branches"][0][0]["amplitude"]["aileron.delta"] > np.radians(0.5)

@@ -45,7 +45,7 @@ def test_every_example_is_tested():
     tested = {"plot_freeplay_oscillator", "plot_fung_bridge_flutter", "plot_hodges_pierce_flutter",
               "plot_conner_3dof_flutter", "plot_bah_plane_flutter", "plot_conner_lco", "plot_seed_fig3",
               "plot_goland_wing", "plot_goland_dlm", "plot_seed_fig3_basins", "plot_stabilator", "plot_fmu_export",
-              "plot_bah_aileron",
+              "plot_bah_aileron", "plot_goland_aileron",
               "plot_swept_wing_freeplay", "plot_supersonic_section"}
     present = {p.stem for p in EXAMPLES.glob("plot_*.py")}
     assert present == tested | set(TESTED_ELSEWHERE)
@@ -117,6 +117,27 @@ def test_bah_aileron(run_example):
     for speed, amplitude in ns["amplitudes"].items():
         assert 0.5 < amplitude < 5.0, (speed, amplitude)
     assert (folder / "bah_aileron.png").is_file()
+
+
+def test_goland_aileron(run_example):
+    ns, folder = run_example("plot_goland_aileron")
+    # the clean wing is the goland case's (Goland's 137.2 m/s); the unbalanced aileron lowers its flutter
+    assert ns["wing"].flutter_speed == pytest.approx(137.29, abs=0.05)
+    assert 100.0 < ns["linear"].flutter_speed < ns["wing"].flutter_speed
+    # a massless aileron on a stiffening hinge: back to the clean wing's speed as 1/K (measured 1.9e-3,
+    # 2.0e-4, 1.1e-5 per decade of stiffness)
+    errors = [abs(v / ns["wing"].flutter_speed - 1) for v in ns["stiff"].values()]
+    assert errors[2] < errors[1] / 5 < errors[0] / 25
+    # the histories' cycles against the describing function on its branch past the free hinge's flutter
+    # (the lowest onset from the second amplitude up rises with the speed): the dead band's higher harmonics
+    # at amplitudes of 2 half-widths are large, and the describing function keeps only the first (measured
+    # 7 to 10 % apart)
+    lco, half_width = ns["lco"], ns["half_width"]
+    for speed, amplitude in ns["amplitudes"].items():
+        predicted = np.interp(speed, lco.speeds[1:], lco.amplitudes[1:])
+        assert amplitude == pytest.approx(predicted, rel=0.2), speed
+        assert half_width < amplitude < 5 * half_width
+    assert (folder / "goland_aileron.png").is_file()
 
 
 def test_fung_bridge(run_example):

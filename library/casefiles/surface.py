@@ -4,6 +4,8 @@
 ``wing``; ``[pitch]`` a :class:`~aeroelastic.components.RigidPitchMode` named
 ``spindle`` (coordinate ``spindle.pitch``, short name ``pitch``) held by a
 ``LinearSpring`` ``actuator`` or by the ``[[nonlinear]]`` element on ``pitch``;
+``[[control_surface]]`` hinges parts of its trailing edge
+(:func:`~aeroelastic.casefiles.control_surface.beam_control_surfaces`);
 ``[aero]`` tabulates the generalized aerodynamic forces of the modes (strip
 theory or the doublet lattice), fits them by a rational form for the time
 domain and keeps the table as the reference Q(k) of the k and p-k methods.
