@@ -578,28 +578,39 @@ def _aitken(x0, x1, x2):
     return x2 - (x2 - x1) ** 2 / d
 
 
+def _inside(times, up):
+    """The index ranges [i0, i1) of the sorted ``times`` strictly inside each cycle (up[k], up[k + 1])."""
+    return np.searchsorted(times, up[:-1], side="right"), np.searchsorted(times, up[1:], side="left")
+
+
+def _per_cycle(values, i0, i1, ufunc, empty):
+    """ufunc's reduction of values[i0[k]:i1[k]] for every cycle k, ``empty`` where the range is."""
+    if not len(values):
+        return np.full(len(i0), empty)
+    ends = np.column_stack([i0, np.maximum(i1, i0)]).ravel()
+    out = ufunc.reduceat(np.append(values, empty), ends)[::2]  # an index may be len(values): padded
+    return np.where(i1 > i0, out, empty)
+
+
 def _cycles(ref, tracks, up):
     """Per cycle between successive upward crossings: the time of the reference's
     maximum, its half peak-to-peak, and each coordinate's maximum."""
     times, values, sign = ref.extrema(up[0], up[-1])
-    t_max, half, maxima = [], [], {tr.name: [] for tr in tracks}
-    # each coordinate's extrema and values at the crossings read once, the cycles cut from them
-    # (the largest of its extrema inside a cycle and its two ends: the cycle's span, as span() gives it)
-    ref_up = ref(up)
-    spans = [(tr, *tr.extrema(up[0], up[-1])[:2], tr(up)) for tr in tracks]
-    for k, (a, b) in enumerate(zip(up[:-1], up[1:])):
-        inside = (times > a) & (times < b)
-        v, s, tt = values[inside], sign[inside], times[inside]
-        if not np.any(s > 0):
-            continue
-        j = np.argmax(np.where(s > 0, v, -np.inf))
-        lo = min(v.min(), float(ref_up[k]))
-        t_max.append(tt[j])
-        half.append(0.5 * (v[j] - lo))
-        for tr, t_ext, v_ext, ends in spans:
-            inner = v_ext[(t_ext > a) & (t_ext < b)]
-            maxima[tr.name].append(float(max(inner.max(initial=-np.inf), ends[k], ends[k + 1])))
-    return np.array(t_max), np.array(half), {k: np.array(v) for k, v in maxima.items()}
+    i0, i1 = _inside(times, up)
+    peaks = np.where(sign > 0, values, -np.inf)
+    top = _per_cycle(peaks, i0, i1, np.maximum, -np.inf)
+    cycles = np.flatnonzero(top > -np.inf)  # a cycle without a maximum inside is skipped
+    first = [i0[k] + int(np.argmax(peaks[i0[k]:i1[k]])) for k in cycles]  # the first of its largest
+    low = np.minimum(_per_cycle(values, i0, i1, np.minimum, np.inf), ref(up[:-1]))
+    # each coordinate's largest extremum inside a cycle and its values at the cycle's ends: its span's top,
+    # as span() gives it
+    maxima = {}
+    for tr in tracks:
+        t_ext, v_ext, _ = tr.extrema(up[0], up[-1])
+        ends = tr(up)
+        inner = _per_cycle(v_ext, *_inside(t_ext, up), np.maximum, -np.inf)
+        maxima[tr.name] = np.maximum(np.maximum(inner, ends[:-1]), ends[1:])[cycles]
+    return times[np.array(first, dtype=np.int64)], 0.5 * (top[cycles] - low[cycles]), maxima
 
 
 def _rate(times, half):
@@ -620,8 +631,12 @@ class _Labels:
     times, read once (a reading asks for the events of every cycle)."""
 
     def __init__(self, events):
-        self.t = np.array([e.t for e in events], dtype=float)
-        self.names = [f"{e.component}:{e.after}" for e in events]
+        if hasattr(events, "to_arrays"):  # an EventLog: its codes read, no Event built for each
+            self.t, codes, names = events.to_arrays()
+            self.names = [f"{names[c]}:{names[a]}" for c, _, a in codes.tolist()]
+        else:
+            self.t = np.array([e.t for e in events], dtype=float)
+            self.names = [f"{e.component}:{e.after}" for e in events]
 
     def __call__(self, t0, t1):
         """The labels of the events at t0 <= t < t1, in order."""
