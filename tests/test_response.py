@@ -324,3 +324,23 @@ def test_dop853_is_read_on_its_dense_output():
     assert r.kind == "decayed" and abs(r.equilibrium["body.x"]) < 1e-7
     assert r.growth_rate == pytest.approx(-c / 2, rel=1e-7)
     assert r.frequency_hz == pytest.approx(np.sqrt(400.0 - c**2 / 4) / (2 * np.pi), rel=1e-7)
+
+
+def test_the_cycles_reductions_are_those_of_each_cycle_alone():
+    # classify cuts a window's extrema into cycles by index ranges (one reduceat for all cycles): checked
+    # against each cycle's own slice, on sorted times with cycles holding none, one or several extrema and
+    # an extremum exactly at a crossing (strictly inside excludes it); max and min are exact, so equal
+    from aeroelastic.transient.response import _inside, _per_cycle
+
+    rng = np.random.default_rng(3)
+    times = np.sort(rng.uniform(0.0, 10.0, 40))
+    values = rng.normal(size=40)
+    up = np.array([-1.0, 0.5, 0.5000001, times[7], 4.0, 4.0 + 1e-9, 9.0, 12.0])
+    i0, i1 = _inside(times, up)
+    for ufunc, empty, pick in ((np.maximum, -np.inf, np.max), (np.minimum, np.inf, np.min)):
+        got = _per_cycle(values, i0, i1, ufunc, empty)
+        for k, (a, b) in enumerate(zip(up[:-1], up[1:])):
+            inside = values[(times > a) & (times < b)]
+            assert got[k] == (pick(inside) if inside.size else empty)
+    none = _per_cycle(np.empty(0), *_inside(np.empty(0), up), np.maximum, -np.inf)  # a window without extrema
+    assert none.shape == (len(up) - 1,) and (none == -np.inf).all()

@@ -264,7 +264,8 @@ def simulate(system, t_end, initial=None, *, t_start=0.0, solver=None, method=No
         found at any step, and the peaks are the samples' maxima (low by at most
         ``1 - cos(pi / 40)`` = 0.3 % of the motion at that frequency, more of faster
         components: on the 48-state stabilator's limit cycle its pitch 0.18 %, a lag state
-        up to 5 %).
+        up to 5 %; over starts of 2 to 10 deg its pitch 0.19 %, a wing mode 3.8 %, another
+        state 7 %).
     confirm : bool
         With ``record="summary"``: settle a limit cycle, non-periodic or
         growing reading by shooting a periodic orbit from the run's last
