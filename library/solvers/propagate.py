@@ -957,6 +957,32 @@ class ModeTable:
         fastest = np.abs(w.imag).max(initial=0.0)
         h = min(self.span / 200.0, 2 * np.pi / (POINTS_PER_CYCLE * fastest) if fastest > 0 else np.inf)
         probe = np.random.default_rng(0).normal(size=len(B))
+        # the terms at h / 2^j are those at h times 2^-jk to the bit (a power of 2 scales every rounding alike,
+        # short of underflow, far below the growth tested): the series is summed once and each halving read
+        # off its terms' sizes. It stops at a term no larger than the probe past which each term is at most
+        # half the one before (|B x|max <= ||B||inf |x|max): no later one reaches the growth tested, at any
+        # halving. A series past floating point is summed again at each halving, as it overflows differently.
+        size, norm = np.abs(probe).max(), np.abs(B).sum(axis=1).max() * h
+        sizes, term = [], probe
+        for k in range(1, MAX_TERMS):
+            term = (B @ term) * (h / k)
+            sizes.append(np.abs(term).max() / size)
+            if sizes[-1] <= 1.0 and norm / (k + 1) <= 0.5:
+                break
+        sizes = np.array(sizes)
+        if not (np.isfinite(sizes).all() and np.isfinite(norm)):
+            return self._halved(B, probe, h)
+        orders = np.arange(1, len(sizes) + 1)
+        for j in range(200):
+            if (np.ldexp(sizes, -j * orders) <= SERIES_GROWTH).all():
+                break
+            h /= 2.0
+        return h
+
+    @staticmethod
+    def _halved(B, probe, h):
+        """:meth:`_sampling_step`'s halving of h, each step's series summed
+        anew (200 halvings at most)."""
         for _ in range(200):
             term, peak = probe, 1.0
             for k in range(1, MAX_TERMS):
