@@ -229,6 +229,35 @@ def test_mode_tables_are_made_once_per_system_and_step_and_reused_bit_for_bit(mo
     assert len(built) == 2 * n_first
 
 
+def test_the_sampling_step_read_off_one_series_is_the_step_of_a_series_summed_at_each_halving():
+    # the default step is halved while the probe's Taylor terms over it grow past SERIES_GROWTH: read off the
+    # sizes of one series (the terms at h / 2^j are those at h times 2^-jk) it must be the step of the series
+    # summed again at each halving (ModeTable._halved), exactly: the same halvings, as each is a power of 2.
+    # Random realizations, 2 to 20 states, rates 1e-3 to 1e6 with stiff decays to 1e8 (the lags' kind), so
+    # that many take several halvings
+    from aeroelastic.solvers.propagate import ModeTable
+
+    rng = np.random.default_rng(7)
+    table = ModeTable.__new__(ModeTable)  # only the step's parameters: span and sampling
+    table.sampling, halvings = "record", []
+    for trial in range(300):
+        n = int(rng.integers(2, 21))
+        A = rng.normal(size=(n, n)) * 10.0 ** rng.uniform(-3, 6) * 10.0 ** rng.uniform(-3, 3, size=(n, 1))
+        if trial % 2:
+            A -= np.diag(10.0 ** rng.uniform(0, 8, size=n))
+        aug = np.zeros((n + 1, n + 1))
+        aug[:n, :n], aug[:n, n] = A, rng.normal(size=n)
+        table.span = 10.0 ** rng.uniform(-2, 4)
+        B = scipy.linalg.matrix_balance(aug, permute=False)[0]
+        fastest = np.abs(np.linalg.eigvals(B[:-1, :-1]).imag).max(initial=0.0)
+        h = min(table.span / 200.0, 2 * np.pi / (POINTS_PER_CYCLE * fastest) if fastest > 0 else np.inf)
+        with np.errstate(all="ignore"):  # a series past floating point (its fallback), as _build holds them
+            direct = ModeTable._halved(B, np.random.default_rng(0).normal(size=n + 1), h)
+            assert table._sampling_step(aug) == direct
+        halvings.append(np.log2(h / direct))
+    assert np.count_nonzero(np.array(halvings) > 3) > 30  # the halving is exercised, not only the first step
+
+
 @pytest.mark.parametrize("compiled", PATHS)
 def test_a_bounce_off_the_surface_shorter_than_a_step_that_ends_back_on_its_side_is_found(compiled):
     # a mass on a spring k1 (w1 = 1 rad/s) pushed by F = 0.02 N towards an equilibrium past the stop's edge
