@@ -229,6 +229,30 @@ def test_mode_tables_are_made_once_per_system_and_step_and_reused_bit_for_bit(mo
     assert len(built) == 2 * n_first
 
 
+def test_a_new_system_object_with_the_same_matrices_reuses_the_modes_exponentials_to_the_bit(monkeypatch):
+    # system.at at the same speed again is another system (its own mode tables), with the same matrices: the
+    # exponentials and guard series made from them (kept by their bytes and the step's parameters) are not
+    # made again, and its run is the first system's to the bit; another speed (other matrices) or another span
+    # (another default step) makes its own
+    from aeroelastic.solvers import propagate
+
+    case = load_case("fung-bridge-freeplay")
+    base = case.compile()
+    propagate._MADE.clear()
+    made = []
+    make = propagate.ModeTable._exponential
+    monkeypatch.setattr(propagate.ModeTable, "_exponential", lambda self, *args: made.append(1) or make(self, *args))
+    first = base.at(speed=175.0).simulate(60.0, case.initial, solver="exact")
+    assert len(made) == 3  # the three freeplay modes
+    again = base.at(speed=175.0).simulate(60.0, case.initial, solver="exact")
+    assert len(made) == 3
+    assert np.array_equal(again.event_times(), first.event_times()) and np.array_equal(again.y, first.y)
+    base.at(speed=174.0).simulate(60.0, case.initial, solver="exact")
+    assert len(made) == 6
+    base.at(speed=175.0).simulate(1.0, case.initial, solver="exact")  # span / 200 sets the step
+    assert len(made) > 6
+
+
 def test_the_sampling_step_read_off_one_series_is_the_step_of_a_series_summed_at_each_halving():
     # the default step is halved while the probe's Taylor terms over it grow past SERIES_GROWTH: read off the
     # sizes of one series (the terms at h / 2^j are those at h times 2^-jk) it must be the step of the series

@@ -115,7 +115,19 @@ class ExactBackend(Backend):
         ``keep_from`` (a time per request) the samples before it dropped in
         the loop, their peaks kept (:meth:`~aeroelastic.solvers.propagate.Propagator.run_batch`)."""
         return [run if isinstance(run, Exception) else self._segment(run)
-                for run in self._propagator.run_batch(requests, keep_from=keep_from)]
+                for run in self._propagator.run_batch(requests, capacity=self._capacity(requests), keep_from=keep_from)]
+
+    def _capacity(self, requests):
+        """Output rows of a run alone: an eighth of its output times, or of its steps to t_stop at its first
+        mode's step, so that the kernel is entered about 8 times for its record (Fig. 2: 20 entries at the 256
+        rows of a batch's members, each a return to Python) and the buffer stays an eighth of the record."""
+        if len(requests) != 1:
+            return 256
+        table = self._propagator.table
+        t0, _, key, t_stop, t_out, *_ = requests[0]
+        m = table.build(key)  # before reading table.H, which a build may reallocate
+        rows = len(t_out) if len(t_out) else (t_stop - t0) / table.H[m]
+        return int(min(max(256.0, rows / 8.0 + 64.0), max(256, 2 ** 22 // table.n)))
 
     @staticmethod
     def _segment(run):

@@ -55,6 +55,7 @@ import numpy as np
 
 from ..budget import check_steps
 from ..errors import ParameterError, SolverError
+from .content_cache import ContentCache, content_key
 from .kernels import use_numba
 
 #: Return codes of :func:`run`.
@@ -801,6 +802,9 @@ def kernel(compiled=None, gemm=False):
     return _KERNELS[compiled, loop]
 
 
+_MADE = ContentCache()  # the arrays of a mode made from its matrices (ModeTable._exponential)
+
+
 class ModeTable:
     """Per-mode arrays of one system for :func:`run`, built as the run enters
     each mode: step, propagator, guard matrices, projection and transitions.
@@ -872,35 +876,16 @@ class ModeTable:
             return m if self.built[m] else self._build(m, key)
 
     def _build(self, m, key):
-        import scipy.linalg
-
         system, n = self.system, self.n
         A, c = system.state_matrix(key)
         G, g0 = self._guards(key)
-        aug = np.zeros((n + 1, n + 1))
-        aug[:n, :n], aug[:n, n] = A, c
-        # an absurd input (a speed of 1e150 ft/s: rates of 1e300) overflows in the eigenvalues and the balancing:
-        # refused here by name, its floating-point warnings held, instead of a step halved 200 times to 1e-62 s
-        with np.errstate(all="ignore"):
-            h = self.step if self.step is not None else self._sampling_step(aug)
-        mode = system.mode_names(key)
-        if not np.isfinite(aug).all() or not (np.isfinite(h) and h > 0.0):
-            raise ParameterError(f"the equations of {system.name!r} in mode {mode} are beyond floating point (rates "
-                                 f"up to {np.abs(aug).max():.3g}): check the speed, density and the structure's data")
-        check_steps(self.span / h, f"the exact solver's step of {h:.3g} in mode {mode} (its fastest motion) over "
-                    f"{self.span:.6g}", "shorten t_end")
-        # balanced first (a diagonal similarity by powers of 2, exact): a badly scaled realization loses digits
-        # in expm otherwise (Roger's stabilator fit, rows of 4e15 before its lag states were put in their
-        # coordinates' units: switch times 7e-4 s off CVODE's over 2 s, balanced 2e-7 s); what is left there is
-        # the structure's own spread (unit rows against omega^2 of 1e7)
-        with np.errstate(all="ignore"):  # scale factors past floating point (rates of 1e-298): taken unbalanced
-            B, (d, _) = scipy.linalg.matrix_balance(aug * h, permute=False, separate=True)
-        if not (np.isfinite(d).all() and (d > 0).all() and np.isfinite(B).all()):
-            B, d = aug * h, np.ones(n + 1)
-        E = scipy.linalg.expm(B) * d[:, None] / d[None, :]
-        self.inv_d[m] = 1.0 / d
-        self.KT[m], self.Gd[m], self.Fb[m] = self._guard_series(np.hstack([G, g0[:, None]]) * d, B, 1.0 / d,
-                                                                self.Tg[m])
+        # made from these arrays and the step's parameters alone: a new system object with the same matrices
+        # (system.at at the same condition again) reuses them (content_cache)
+        h, E, inv_d, KT, Gd, Fb, Tg = _MADE.made(content_key("mode", self.step, self.span, self.sampling, A, c, G, g0),
+                                                 lambda: self._exponential(A, c, G, g0, key))
+        check_steps(self.span / h, f"the exact solver's step of {h:.3g} in mode {system.mode_names(key)} (its "
+                    f"fastest motion) over {self.span:.6g}", "shorten t_end")
+        self.inv_d[m], self.KT[m], self.Gd[m], self.Fb[m], self.Tg[m] = inv_d, KT, Gd, Fb, Tg
         self.H[m], self.look[m] = h, 1e-7 * system._time_scale(key)
         self.PhiT[m], self.gam[m], self.AT[m], self.c[m] = E[:n, :n].T, E[:n, n], A.T, c
         self.G[m], self.g0[m], self.GA[m], self.Gc[m] = G, g0, G @ A, G @ c
@@ -918,6 +903,36 @@ class ModeTable:
                 self.trans[m, slot] = self.id(system.transition(key, slot, 0.0, zero)[0])
         self.built[m] = True
         return m
+
+    def _exponential(self, A, c, G, g0, key):
+        """What a mode's arrays are made of from its matrices, the guards (G, g0) and the step's parameters
+        alone: (h, exp([[A, c], [0, 0]] h), the balancing's 1 / d, and :meth:`_guard_series`' K, rows, bounds
+        and Taylor rows)."""
+        import scipy.linalg
+
+        system, n = self.system, self.n
+        aug = np.zeros((n + 1, n + 1))
+        aug[:n, :n], aug[:n, n] = A, c
+        # an absurd input (a speed of 1e150 ft/s: rates of 1e300) overflows in the eigenvalues and the balancing:
+        # refused here by name, its floating-point warnings held, instead of a step halved 200 times to 1e-62 s
+        with np.errstate(all="ignore"):
+            h = self.step if self.step is not None else self._sampling_step(aug)
+        if not np.isfinite(aug).all() or not (np.isfinite(h) and h > 0.0):
+            raise ParameterError(f"the equations of {system.name!r} in mode {system.mode_names(key)} are beyond "
+                                 f"floating point (rates up to {np.abs(aug).max():.3g}): check the speed, density "
+                                 "and the structure's data")
+        # balanced first (a diagonal similarity by powers of 2, exact): a badly scaled realization loses digits
+        # in expm otherwise (Roger's stabilator fit, rows of 4e15 before its lag states were put in their
+        # coordinates' units: switch times 7e-4 s off CVODE's over 2 s, balanced 2e-7 s); what is left there is
+        # the structure's own spread (unit rows against omega^2 of 1e7)
+        with np.errstate(all="ignore"):  # scale factors past floating point (rates of 1e-298): taken unbalanced
+            B, (d, _) = scipy.linalg.matrix_balance(aug * h, permute=False, separate=True)
+        if not (np.isfinite(d).all() and (d > 0).all() and np.isfinite(B).all()):
+            B, d = aug * h, np.ones(n + 1)
+        E = scipy.linalg.expm(B) * d[:, None] / d[None, :]
+        Tg = np.zeros(self.Tg.shape[1:])
+        KT, Gd, Fb = self._guard_series(np.hstack([G, g0[:, None]]) * d, B, 1.0 / d, Tg)
+        return float(h), E, 1.0 / d, KT, Gd, Fb, Tg
 
     def screen_rows(self, m):
         """The rows (each applied to (y, 1)) of what :func:`screen` reads of a state in mode m at every step,

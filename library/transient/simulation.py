@@ -479,7 +479,7 @@ class _Member:
         self.limits, self.confirm = limits, bool(confirm)
         if solver == "exact" and record == "events":
             self.t_out = np.array([t_end])  # no samples between switches: the switching points and the end
-        self.status, self.exceeded = "completed", None
+        self.status, self.exceeded, self.names = "completed", None, {}
         y = self.backend.initial_state(t_start, y, key)
         if record == "summary":
             self.peak = np.abs(y)
@@ -563,11 +563,17 @@ class _Member:
         y_seg = seg.y[1:] if seg.y.base is None else seg.y[1:].copy()
         if self.record != "full":
             t_seg, y_seg = self._kept(seg, t_seg, y_seg)
+        names = self.names  # (component, before, after) of a switch (slot, key before, key after), once each
         try:
             for instant in seg.instants:  # switches the back end resolved on its way
-                for t_s, slot, before, after in instant:
-                    j = system.guard_owner(slot)[0]
-                    events.append(Event(t_s, comps[j].name, comps[j].modes[before[j]], comps[j].modes[after[j]]))
+                for t_s, *switch in instant:
+                    logged = names.get(tuple(switch))
+                    if logged is None:
+                        slot, before, after = switch
+                        j = system.guard_owner(slot)[0]
+                        logged = names[tuple(switch)] = (comps[j].name, comps[j].modes[before[j]],
+                                                         comps[j].modes[after[j]])
+                    events.add(t_s, *logged)
                 self.switched(instant[0][0])
         except ChatteringError as exc:  # the output stops where the run did
             self.ts.append(t_seg[t_seg <= exc.t])

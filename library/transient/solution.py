@@ -61,8 +61,13 @@ class EventLog(Sequence):
         del self._codes[3 * start:]
 
     def append(self, event):
-        self._t.append(event.t)
-        self._codes.extend((self._code(event.component), self._code(event.before), self._code(event.after)))
+        self.add(event.t, event.component, event.before, event.after)
+
+    def add(self, t, component, before, after):
+        """Append the switch of ``component`` from ``before`` to ``after`` at ``t`` (what :meth:`append` of an
+        :class:`Event` does, without making one: a run logs its switches by the thousand)."""
+        self._t.append(t)
+        self._codes.extend((self._code(component), self._code(before), self._code(after)))
 
     def extend(self, events):
         for e in events:
