@@ -23,11 +23,11 @@ def _surface(**keys):
     return lambda data: data["control_surface"][0].update(keys)
 
 
-def _near_flutter(edit):
+def _near_flutter(edit, speeds=(110.0, 160.0, 11)):
     """`edit`, and a p-k sweep over the speeds around the flutter only (the case's starts at 20 m/s)."""
     def edited(data):
         edit(data)
-        data["flutter"]["speeds"] = [110.0, 160.0, 11]
+        data["flutter"]["speeds"] = list(speeds)
     return edited
 
 
@@ -70,9 +70,10 @@ def test_the_strip_theory_flap_terms_against_a_quadrature_of_theodorsens_flapped
     assert np.abs(fine[part] - Q[part]).max() < np.abs(gaf.Q[part] - Q[part]).max() / 10
 
 
-def _independent_energy(case, q_dot, delta_dot, *, mass, with_pitch):
-    """1/2 int m v^2 over the aileron, its mass even over its area: 6 x 3 Gauss points on each beam element's
-    share of its span and chord (the implementation takes 4 x 2; both exact on the polynomial pieces)."""
+def _independent_energy(case, q_dot, delta_dot, *, mass, with_pitch, balance=(0.0, 0.0)):
+    """1/2 int m v^2 over the aileron, its mass even over its area and its balance (mass, arm) even along the
+    span: 6 x 3 Gauss points on each beam element's share of its span and chord (the implementation takes
+    4 x 2; both exact on the polynomial pieces)."""
     wing, flap = case.extras["beam"], case.extras["flaps"]["aileron"]
     beam = wing.beam
     density = mass / (flap.chord_fraction * beam.root_chord * (flap.span_limits[1] - flap.span_limits[0]))
@@ -91,26 +92,36 @@ def _independent_energy(case, q_dot, delta_dot, *, mass, with_pitch):
         if with_pitch:
             v = v + q_dot[-1] * rigid_pitch_field(x, y, *case.extras["pitch"].planform_modes.spindle)[0]
         energy += 0.5 * density * area @ v**2
+        # the balance line, arm ahead of the hinge: it falls by -arm per unit delta
+        yb, xb = 0.5 * (lo + hi) + 0.5 * (hi - lo) * gs, np.full(6, x_hinge - balance[1])
+        w, _ = beam.planform_shapes(xb, yb, wing.phi)
+        v = q_dot[:w.shape[0]] @ w + balance[1] * delta_dot
+        if with_pitch:
+            v = v + q_dot[-1] * rigid_pitch_field(xb, yb, *case.extras["pitch"].planform_modes.spindle)[0]
+        energy += 0.5 * balance[0] / (flap.span_limits[1] - flap.span_limits[0]) * (0.5 * (hi - lo) * ws) @ v**2
     return energy
 
 
-@pytest.mark.parametrize("with_pitch", [False, True])
-def test_the_mass_matrix_is_the_kinetic_energy_of_the_aileron_and_positive_definite(with_pitch):
+@pytest.mark.parametrize("with_pitch, balance", [(False, (0.0, 0.0)), (True, (0.0, 0.0)), (True, (4.0, 0.3))])
+def test_the_mass_matrix_is_the_kinetic_energy_of_the_aileron_and_positive_definite(with_pitch, balance):
     def edit(data):
         if with_pitch:
             data["pitch"] = {"spindle": 0.33, "stiffness": 1e6, "inertia": 0.5}
+        if balance[0]:
+            data["control_surface"][0].update(balance_mass=balance[0], balance_arm=balance[1])
         structure_only(data)
     case = load_case("goland-aileron", edit=edit)
     block = case.extras["control_surfaces"]["aileron"]
-    assert block.mass == pytest.approx(6.0, rel=1e-14)  # a sum of 72 point masses: 72 eps
-    # the aileron's static moment and hinge inertia, of an even plate 0.457 m deep: m c_f / 2 and m c_f^2 / 3
+    assert block.mass == pytest.approx(6.0 + balance[0], rel=1e-14)  # a sum of 96 point masses: 96 eps
+    # the aileron's static moment and hinge inertia, of an even plate 0.457 m deep, m c_f / 2 and m c_f^2 / 3,
+    # and of its balance, -m_b a and m_b a^2: sums of some 100 products, 1e-13 bounds their rounding
     flap_chord = 0.25 * 1.8288
-    assert block.static_moment == pytest.approx(6.0 * flap_chord / 2, rel=1e-13)
-    assert block.hinge_inertia == pytest.approx(6.0 * flap_chord**2 / 3, rel=1e-13)
+    assert block.static_moment == pytest.approx(6.0 * flap_chord / 2 - balance[0] * balance[1], rel=1e-13)
+    assert block.hinge_inertia == pytest.approx(6.0 * flap_chord**2 / 3 + balance[0] * balance[1]**2, rel=1e-13)
     M = block.contribution(None).M
     rng = np.random.default_rng(7)
     v = rng.normal(size=M.shape[0])
-    expected = _independent_energy(case, v[:-1], v[-1], mass=6.0, with_pitch=with_pitch)
+    expected = _independent_energy(case, v[:-1], v[-1], mass=6.0, with_pitch=with_pitch, balance=balance)
     # two exact quadratures of the same polynomial pieces, summed in different orders over some 100 points:
     # round-off of 1e3 eps of the energy, bounded here by 1e-12 of it
     assert 0.5 * v @ M @ v == pytest.approx(expected, rel=1e-12)
@@ -136,6 +147,23 @@ def test_a_stiff_massless_hinge_gives_the_wings_own_flutter_speed():
     errors = [abs(v - wing) / wing for v in speeds]
     assert errors[1] < errors[0] / 5 and errors[2] < errors[1] / 5 and errors[2] < 5e-5, (wing, speeds)
     assert wing == pytest.approx(137.3, abs=0.1)  # Goland's 137.2 m/s on this beam and strip model (goland)
+
+
+def test_a_mass_balance_ahead_of_the_hinge_raises_the_flutter_speed():
+    # the classic cure of aileron flutter: the unbalanced aileron (centre of mass 0.23 m aft of the hinge)
+    # flutters below the wing with its aileron locked (125.37 m/s, the hinge at 3e6 N m/rad), as its inertia
+    # couples it to the wing's torsion; a balance mass 0.2 m ahead of the hinge, bringing the centre of mass
+    # onto the hinge and then 0.04 m ahead of it, raises the flutter speed step by step (measured 120.48,
+    # 125.88, 129.46 m/s), above the locked wing's with the same masses
+    flap_chord, wide = 0.25 * 1.8288, (100.0, 160.0, 13)  # from below the unbalanced aileron's flutter
+    speeds = []
+    for share in (0.0, 1.0, 1.5):  # of the mass that balances the aileron statically
+        edit = _surface(balance_mass=share * 6.0 * flap_chord / 2 / 0.2, balance_arm=0.2) if share else _surface()
+        speeds.append(case_flutter(load_case("goland-aileron", edit=_near_flutter(edit, wide)), "pk",
+                                   **QUIET).flutter_speed)
+    locked = case_flutter(load_case("goland-aileron", edit=_near_flutter(_surface(hinge_stiffness=3e6), wide)), "pk",
+                          **QUIET).flutter_speed
+    assert speeds[0] < locked < speeds[1] < speeds[2], (speeds, locked)
 
 
 def test_a_free_hinge_is_a_rigid_mode_and_a_massless_aileron_leaves_the_wings_modes():
@@ -279,6 +307,9 @@ def test_strip_theory_and_the_doublet_lattice_agree_loosely_on_a_slender_wing_at
     (_surface(aesurf="AIL"), r"aesurf = 'AIL' names a \[nastran\] deck's panel or AESURF.*remove aesurf"),
     (_surface(hinge_line=0.7), r"unknown key 'hinge_line' in \[control_surface\]"),
     (_surface(mass=-1.0), r"aileron\.mass must be"),
+    (_surface(balance_mass=2.0), r"aileron\.balance_mass needs balance_arm"),
+    (_surface(balance_mass=2.0, balance_arm=1.5), r"aileron\.balance_arm = 1\.5 puts the balance ahead of the "
+                                                  r"leading edge: the chord ahead of the hinge is 1\.3716"),
     (lambda d: d["control_surface"].append(dict(d["control_surface"][0], name="tab", span=[0.8, 1.0])),
      r"tab\.span = \[0\.8, 1\.0\] overlaps aileron's \[0\.6, 0\.9\]"),
     (lambda d: d["aero"].update(model="piston", mach=2.0), r"piston theory here has no hinged surfaces"),

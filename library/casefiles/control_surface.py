@@ -12,8 +12,10 @@ AESURF (:mod:`~aeroelastic.casefiles.deck`), or on a ``[beam]`` the trailing
 ``chord_fraction`` of the chord over ``span = [inboard, outboard]`` fractions
 of the semispan (:func:`beam_control_surfaces`). On a ``[beam]`` the surface's
 ``mass`` is spread evenly over its area and comes in addition to the beam's
-``mass`` per length, which is then the wing's without its control surfaces;
-``delta`` is the rotation in the streamwise section.
+``mass`` per length, which is then the wing's without its control surfaces; a
+mass balance ``balance_mass`` lies evenly along the span ``balance_arm`` ahead
+of the hinge line and turns with the surface; ``delta`` is the rotation in the
+streamwise section.
 """
 
 from .registry import register_table
@@ -21,7 +23,7 @@ from ..errors import FileFormatError, ParameterError
 from .section import _angle, _attach, _check_keys
 
 COMMON_KEYS = ("name", "mass", "inertia", "hinge_stiffness", "freeplay")
-BEAM_KEYS = (*COMMON_KEYS, "chord_fraction", "span")
+BEAM_KEYS = (*COMMON_KEYS, "chord_fraction", "span", "balance_mass", "balance_arm")
 DECK_ONLY_KEYS = ("panel", "aesurf")
 
 
@@ -108,7 +110,9 @@ def beam_control_surfaces(builder, wing, modes, coordinates):
                 raise ParameterError(f"{name}.span = {list(flap.span)} overlaps {overlap.name}'s "
                                      f"{list(overlap.span)}: one hinged surface on each part of the span")
             beam = wing.beam
-            x, y, masses, arms = flap.mass_points(table["mass"], breaks=beam.nodes * beam.e[1])
+            x, y, masses, arms = flap.mass_points(table["mass"], breaks=beam.nodes * beam.e[1],
+                                                  balance_mass=table.get("balance_mass", 0.0),
+                                                  balance_arm=table.get("balance_arm"))
             shapes, _ = modes.shapes(x, y)
             block = builder.add(ControlSurface(name, coordinates=modes.names, masses=masses, displacements=shapes.T,
                                                hinge_arms=arms, inertia=table.get("inertia", 0.0)))

@@ -96,8 +96,8 @@ class TrailingEdgeFlap:
         y0, y1 = self.span_limits
         return self.chord_fraction * 0.5 * float(self.planform.chord(y0) + self.planform.chord(y1)) * (y1 - y0)
 
-    def mass_points(self, mass, breaks=()):
-        """A quadrature of the surface's area carrying its mass spread evenly over it.
+    def mass_points(self, mass, breaks=(), *, balance_mass=0.0, balance_arm=None):
+        """A quadrature of the surface's area carrying its mass spread evenly over it, and of its mass balance.
 
         Parameters
         ----------
@@ -106,28 +106,60 @@ class TrailingEdgeFlap:
         breaks : sequence of float, optional
             Span positions (length) where the integrand is not smooth (a beam's
             element ends): the span quadrature is split there.
+        balance_mass : float, optional
+            A mass balance (mass unit), >= 0, spread evenly along the span on a line
+            `balance_arm` ahead of the hinge line; it turns with the surface.
+        balance_arm : float, optional
+            Its distance ahead of the hinge line (length), > 0, within the chord ahead
+            of the hinge; required with a `balance_mass`.
 
         Returns
         -------
         x, y : (p,) arrays
             The points (length).
         masses : (p,) array
-            Their masses; they sum to `mass`.
+            Their masses; they sum to `mass` plus `balance_mass`.
         hinge_arms : (p,) array
-            ``x - x_h(y)``, each point's distance aft of the hinge line (length).
+            ``x - x_h(y)``, each point's distance aft of the hinge line (length;
+            negative for the balance).
         """
         mass = finite_scalar(mass, f"{self.name}.mass", nonnegative=True)
+        balance_mass = finite_scalar(balance_mass, f"{self.name}.balance_mass", nonnegative=True)
+        points = self._plate_points(mass, breaks)
+        if balance_mass == 0.0 and balance_arm is None:
+            return points
+        return tuple(np.r_[a, b] for a, b in zip(points, self._balance_points(balance_mass, balance_arm, breaks)))
+
+    def _span_rule(self, breaks):
+        """Gauss points and weights over the span range, split at `breaks`: two (q,) arrays (length)."""
         y0, y1 = self.span_limits
         edges = np.unique(np.r_[y0, np.asarray(breaks, float)[(np.asarray(breaks) > y0)
                                                                & (np.asarray(breaks) < y1)], y1])
         gs, ws = np.polynomial.legendre.leggauss(_SPAN_POINTS)
-        gc, wc = np.polynomial.legendre.leggauss(_CHORD_POINTS)
         lo, hi = edges[:-1, None], edges[1:, None]
-        y = (0.5 * (lo + hi) + 0.5 * (hi - lo) * gs).ravel()
-        dy = (0.5 * (hi - lo) * ws).ravel()
+        return (0.5 * (lo + hi) + 0.5 * (hi - lo) * gs).ravel(), (0.5 * (hi - lo) * ws).ravel()
+
+    def _plate_points(self, mass, breaks):
+        """(x, y, masses, hinge_arms) of `mass` spread evenly over the surface's area."""
+        y, dy = self._span_rule(breaks)
+        gc, wc = np.polynomial.legendre.leggauss(_CHORD_POINTS)
         flap_chord = self.chord_fraction * np.asarray(self.planform.chord(y), float)
         arms = 0.5 * flap_chord[:, None] * (1.0 + gc)  # (span, chord) points
         areas = dy[:, None] * 0.5 * flap_chord[:, None] * wc
         x = self.hinge_x(y)[:, None] + arms
         density = mass / self.area
         return (x.ravel(), np.broadcast_to(y[:, None], x.shape).ravel(), (density * areas).ravel(), arms.ravel())
+
+    def _balance_points(self, mass, arm, breaks):
+        """(x, y, masses, hinge_arms) of a mass balance spread evenly along the span, `arm` ahead of the hinge."""
+        if arm is None:
+            raise ParameterError(f"{self.name}.balance_mass needs balance_arm, its distance ahead of the hinge line "
+                                 "(length)")
+        arm = finite_scalar(arm, f"{self.name}.balance_arm", positive=True)
+        room = self.hinge_fraction * min(float(self.planform.chord(y)) for y in self.span_limits)
+        if arm > room:
+            raise ParameterError(f"{self.name}.balance_arm = {arm:g} puts the balance ahead of the leading edge: the "
+                                 f"chord ahead of the hinge is {room:g} (length) at its narrowest")
+        y, dy = self._span_rule(breaks)
+        span = self.span_limits[1] - self.span_limits[0]
+        return self.hinge_x(y) - arm, y, mass * dy / span, np.full(y.size, -arm)
