@@ -50,10 +50,10 @@ def test_a_summary_keeps_the_verdict_peaks_and_final_state_of_the_full_record(st
     assert math.isclose(summary.verdict.frequency_hz, reading.frequency_hz, rel_tol=1e-4)
     for name, a in reading.amplitude.items():
         assert math.isclose(summary.verdict.amplitude[name], a, rel_tol=1e-4, abs_tol=1e-9)
-    # peaks are sample maxima, both the summary's and the dense record's: of the motion at the least-damped
-    # frequency (the limit cycle's, which the freeplay's pitch and the reference coordinate follow) a sample
-    # 40 a cycle loses at most 1 - cos(pi / 40) = 0.31 % (faster components more: measured up to 5 % on a lag
-    # state)
+    # the summary's coordinates' peaks are their turning points on the exact trajectory, the full record's
+    # are its samples' maxima: of the motion at the least-damped frequency (the limit cycle's, which the
+    # freeplay's pitch and the reference coordinate follow) a sample 40 a cycle loses at most
+    # 1 - cos(pi / 40) = 0.31 %
     dense = np.abs(full.y).max(axis=0)
     for name in ("spindle.pitch", summary.verdict.reference):
         i = full.state_names.index(name)
@@ -132,3 +132,22 @@ def test_a_summary_is_the_same_on_the_numba_and_the_numpy_path():
     assert plain.verdict.kind == fast.verdict.kind
     for name, peak in fast.info["peaks"].items():
         assert math.isclose(plain.info["peaks"][name], peak, rel_tol=1e-9)
+
+
+def test_a_summarys_coordinate_peaks_are_its_turning_points_on_the_exact_trajectory():
+    # the dead-band oscillator from rest in the middle of its band at v0: free across the band, then
+    # x = delta + (v0 / w) sin(w t) on the spring, so every swing peaks at delta + v0 / w (undamped: energy
+    # conserved). The summary's step (span / 200 = 6.5e-3 s, 12.08 steps a quarter cycle) puts no sample on
+    # a peak, and the full record at that step misses it by 4e-5; the turning points between the samples
+    # are found on the exact trajectory: to round-off (some 200 steps and 13 switches of a few eps each:
+    # 1e-12), on the numba and the numpy path
+    from test_cvode_backend import DELTA, K, M, freeplay_oscillator
+
+    system = freeplay_oscillator()
+    peak = DELTA + 0.5 / math.sqrt(K / M)
+    samples = system.simulate(1.3, {"body.x_dot": 0.5}, max_step=6.5e-3)
+    assert np.abs(samples.y[:, 0]).max() < peak * (1.0 - 1e-5)
+    for compiled in (True, False):
+        summary = system.simulate(1.3, {"body.x_dot": 0.5}, record="summary", compiled=compiled)
+        assert summary.n_events == samples.n_events == 13
+        assert math.isclose(summary.info["peaks"]["body.x"], peak, rel_tol=1e-12)

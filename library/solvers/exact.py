@@ -43,9 +43,10 @@ def mode_tables(system, bounds, *, span, step=None, sampling="record"):
     change after compilation (another flight condition is another system,
     :meth:`~aeroelastic.model.equations.CompiledEquations.at`), so a kept table
     cannot go stale; it is freed with its system. ``sampling`` is the
-    default step's (``ModeTable``'s), part of the key too."""
+    default step's (``ModeTable``'s; a summary's table also holds its coordinates' series), part of the key
+    too."""
     rows, bound = (np.asarray(b, dtype=float) for b in bounds)
-    key = (("step", float(step)) if step is not None else ("span", float(span), sampling),
+    key = (("step", float(step), sampling) if step is not None else ("span", float(span), sampling),
            rows.shape, rows.tobytes(), tuple(bound.tolist()))
     with _TABLES_LOCK:
         tables = _TABLES.setdefault(system, {})

@@ -44,6 +44,13 @@ step is handed to :func:`run` from the step's start, which locates its
 switches on its own series as in its own run, and rejoins after its next
 step that crosses nothing.
 
+A summary's peaks (``peak`` of :meth:`Propagator.run_batch`) are the samples'
+magnitudes and, for each coordinate with a rate state, its turning points
+between samples: where the rate changes sign over a step, the coordinate's
+extremum on its own Taylor series over the step (rows made as the guards',
+:meth:`ModeTable.turning_rows`), found as a guard's root is
+(:func:`turning_peaks`).
+
 The same source runs compiled by numba or as plain Python over numpy arrays
 (``AEROELASTIC_NUMBA=0``, or numba missing): both do the same arithmetic up to
 the order of summation in the matrix-vector products.
@@ -324,6 +331,42 @@ def emit(out_t, out_y, n_out, t, y, peak, keep_from):
     out_y[n_out, :] = y
     return n_out + 1
 
+def turning_peaks(Tp, KP, pidx, m, y0, y1, frac, h, peak, a, b):
+    """The turning points of the coordinates pidx[:, 0] over a step of mode m from y0 to y1 (a fraction frac
+    of its step h) into ``peak`` (when it has an entry per state): where a coordinate's rate, the state
+    pidx[:, 1], changes sign, its extremum on the exact trajectory, a root of the rate's Taylor series in
+    s (the coordinate's own, rows Tp[m], KP[m] terms: :meth:`ModeTable.turning_rows`) found as the guards'
+    are (:func:`falling_root`); none in a mode without that series (KP[m] == 0). A turn whose cubic
+    through the two samples' values and rates (Hermite's) stays within half the peak so far is not
+    looked at: its extremum passes the peak only where the cubic is off by half the swing, a swing
+    sampled about twice a cycle, whose turns the samples do not resolve anyway."""
+    K = int(KP[m])
+    if K < 3 or peak.shape[0] == 0:
+        return
+    n = y0.shape[0]
+    for q in range(pidx.shape[0]):
+        i, r = pidx[q, 0], pidx[q, 1]
+        if not ((y0[r] > 0.0 and y1[r] <= 0.0) or (y0[r] < 0.0 and y1[r] >= 0.0)):
+            continue
+        w = frac * h
+        if y0[r] > 0.0:  # a maximum: the cubic's largest value
+            guess = -hermite(-y0[i], -y1[i], -w * y0[r], -w * y1[r])[0]
+        else:
+            guess = hermite(y0[i], y1[i], w * y0[r], w * y1[r])[0]
+        if abs(guess) < 0.5 * peak[i]:
+            continue
+        for k in range(K):
+            acc = Tp[m, q, k, n]
+            for j in range(n):
+                acc += Tp[m, q, k, j] * y0[j]
+            a[k] = acc
+        sign = 1.0 if y0[r] > 0.0 else -1.0
+        for k in range(K - 1):  # the rate's series, d/ds of the coordinate's, falling through zero
+            b[k] = sign * (k + 1) * a[k + 1]
+        s = falling_root(b, K - 1, 0, 0.0, frac)
+        peak[i] = max(peak[i], abs(poly(a, K, 0, s)[0]))
+
+
 def screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, watch, v, given):
     """The guards of mode m that can fall within the step from y (values g, rates dg) to the step's end (gn,
     dgn) into ``watch``; their number. ``on`` marks the guards that start on their surface, rising. With
@@ -509,7 +552,7 @@ def _bounces_below_tolerance(y, g, rate, second, chatter, ng):
 
 def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle,
         trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work, fresh, rejoin,
-        peak, keep_from):
+        Tp, KP, pidx, peak, keep_from):
     """Step from (t, y) in mode m to t_end. y is updated in place; returns
     (code, t, m, i_out, n_out, n_ev, n_fallen).
 
@@ -531,7 +574,8 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
     of the first step that crosses nothing (:func:`run_gemm`'s members).
     Samples before ``keep_from`` are not output (a summary's first half) but
     for the run's end; every sample's magnitudes go into ``peak`` when it has
-    n entries (:func:`emit`).
+    n entries (:func:`emit`), and the coordinates' turning points between
+    samples (:func:`turning_peaks`).
     """
     n = y.shape[0]
     nslot = G.shape[1]
@@ -541,6 +585,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
     g, gn, dg, dgn = work[4, :nslot], work[5, :nslot], work[6, :nslot], work[7, :nslot]
     root = work[10, :nslot]
     a = np.empty(MAX_TERMS)
+    a2 = np.empty(MAX_TERMS)
     stack = np.empty((64, 6))
     on = np.zeros(nslot, dtype=np.bool_)
     watch = np.zeros(nslot, dtype=np.int64)
@@ -584,6 +629,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
         if n_out + 1 >= cap_out:
             return OUT_FULL, t, m, i_out, n_out, n_ev, 0
         if s_first > 1.0:
+            turning_peaks(Tp, KP, pidx, m, y, y_new, frac, h, peak, a, a2)
             t = t_next
             y[:] = y_new
             g[:] = gn
@@ -604,6 +650,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
             if K == 0:
                 return NO_SERIES, t, m, i_out, n_out, n_ev, 0
         evaluate(W, K, s_first, y_sw)
+        turning_peaks(Tp, KP, pidx, m, y, y_sw, s_first, h, peak, a, a2)
         n_fallen = _fallen_at(s_first, watch, n_watch, root, fallen)
         t = t_next
         y[:] = y_sw
@@ -624,7 +671,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
 
 def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d, Tg, KT,
               settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group, counters,
-              fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, peak, keep_from):
+              fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, Tp, KP, pidx, peak, keep_from):
     """:func:`run` for the members ``members`` of a batch sharing one mode
     table: member b steps from (t[b], Y[b]) in mode M[b] to t_end[b] with its
     own outputs (t_out[b, :n_t_out[b]], from i_out[b]; every step when
@@ -639,15 +686,15 @@ def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, ga
     for b in members:
         res = run(t[b], t_end[b], Y[b], M[b], t_out[b, :n_t_out[b]], i_out[b], every[b], H, PhiT, gam, AT, c, G,
                   g0, GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t[b], out_y[b], ev_t[b], ev_slot[b],
-                  ev_from[b], ev_to[b], ev_group[b], counters[b:b + 1], fallen[b], W, work, True, False, peak[b],
-                  keep_from[b])
+                  ev_from[b], ev_to[b], ev_group[b], counters[b:b + 1], fallen[b], W, work, True, False, Tp, KP,
+                  pidx, peak[b], keep_from[b])
         code[b], t[b], M[b], i_out[b], n_out[b], n_ev[b], n_fallen[b] = res
 
 
 
 def alone(b, fresh, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d,
           Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group,
-          counters, fallen, W, work, code, n_out, n_ev, n_fallen, peak, keep_from):
+          counters, fallen, W, work, code, n_out, n_ev, n_fallen, Tp, KP, pidx, peak, keep_from):
     """Member b of :func:`run_gemm` stepped by :func:`run` to the end of its next step that crosses nothing
     (True: it rejoins the matrix-matrix steps) or to whatever else ends it (its code set); its outputs and
     events appended to those of this call."""
@@ -655,7 +702,7 @@ def alone(b, fresh, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, 
     res = run(t[b], t_end[b], Y[b], M[b], t_out[b, :n_t_out[b]], i_out[b], every[b], H, PhiT, gam, AT, c, G, g0, GA,
               Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t[b, o:], out_y[b, o:],
               ev_t[b, e:], ev_slot[b, e:], ev_from[b, e:], ev_to[b, e:], ev_group[b, e:], counters[b:b + 1],
-              fallen[b], W, work, fresh, True, peak[b], keep_from[b])
+              fallen[b], W, work, fresh, True, Tp, KP, pidx, peak[b], keep_from[b])
     state, t[b], M[b], i_out[b] = res[0], res[1], res[2], res[3]
     n_out[b], n_ev[b], n_fallen[b] = o + res[4], e + res[5], res[6]
     if state == REJOIN:
@@ -666,7 +713,7 @@ def alone(b, fresh, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, 
 
 def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d,
              Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group,
-             counters, fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, peak, keep_from):
+             counters, fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, Tp, KP, pidx, peak, keep_from):
     """:func:`run_batch` with the members in one mode stepped together: the
     step of every member of mode m whose step crosses nothing is one
     matrix-matrix product ``Y[group] Phi(h)' + gamma`` (BLAS's), and the
@@ -685,12 +732,13 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
     off = np.zeros(nslot, dtype=np.bool_)
     watch = np.zeros(nslot, dtype=np.int64)
     pool = np.zeros(len(members), dtype=np.int64)
+    a, a2 = np.empty(MAX_TERMS), np.empty(MAX_TERMS)
     n_pool = 0
     for b in members:
         n_out[b], n_ev[b], n_fallen[b] = 0, 0, 0
         if alone(b, True, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb,
                  inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to,
-                 ev_group, counters, fallen, W, work, code, n_out, n_ev, n_fallen, peak, keep_from):
+                 ev_group, counters, fallen, W, work, code, n_out, n_ev, n_fallen, Tp, KP, pidx, peak, keep_from):
             pool[n_pool] = b
             n_pool += 1
     for k in range(n_pool):
@@ -735,6 +783,7 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                     ok = screen(m, Y[b], V[b, :nslot], u[:nslot], V[b, nslot:2 * nslot], u[nslot:2 * nslot], off,
                                 False, 1.0, h, g0[m], Gd, Fb, inv_d, Tg, KT, watch, V[b], True) == 0
                 if ok:
+                    turning_peaks(Tp, KP, pidx, m, Y[b], y_new, 1.0, h, peak[b], a, a2)
                     t[b] = t[b] + h
                     Y[b, :] = y_new
                     V[b, :] = u
@@ -743,7 +792,7 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                 elif alone(b, False, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0,
                            GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y,
                            ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work, code, n_out,
-                           n_ev, n_fallen, peak, keep_from):
+                           n_ev, n_fallen, Tp, KP, pidx, peak, keep_from):
                     affine_t(ST[M[b]], Y[b], S0[M[b]], V[b])
                 else:
                     continue  # its run ended, or it waits for its caller (a switch, a buffer full)
@@ -786,7 +835,7 @@ def _register():
     implement(affine_t, _affine_t_loops)
     implement(product_t, _product_t_loops)
     for func in (series, coefficients, poly, falling_root, hermite, first_root, guard_series, derivative, evaluate,
-                 violated, emit, screen, _guards_at_start, _first_crossing, _requested_outputs, _fallen_at, _resolve,
+                 violated, emit, turning_peaks, screen, _guards_at_start, _first_crossing, _requested_outputs, _fallen_at, _resolve,
                  _bounces_below_tolerance, run, alone):
         implement(func, func)
 
@@ -823,7 +872,9 @@ class ModeTable:
     sampling : {"record", "motion"}
         What the default step samples: every oscillation of the mode (the
         record a reader reads) or only the one the motion settles into (a
-        summary's, :meth:`_sampling_step`).
+        summary's, :meth:`_sampling_step`, whose table also holds the Taylor
+        series of the coordinates that have a rate state, ``turning``, for their
+        peaks between samples: :meth:`turning_rows`, :func:`turning_peaks`).
     """
 
     def __init__(self, system, bounds, *, step, span, capacity=4, sampling="record"):
@@ -837,6 +888,10 @@ class ModeTable:
         components = system.switching.components
         self._state_free = [getattr(c, "transition_reads_state", True) is False for c in components]
         self._owner = [system.guard_owner(s)[0] for s in range(self.ng)]
+        # the coordinates whose rate is a state, and that state: a summary's peaks are refined at their turns
+        names = list(system.state_names)
+        pairs = [(names.index(q), names.index(q + "_dot")) for q in system.coordinates if q + "_dot" in names]
+        self.turning = np.array(pairs if sampling == "motion" else [], dtype=np.int64).reshape(-1, 2)
         self._lock = threading.Lock()
         self._allocate(capacity)
 
@@ -844,7 +899,8 @@ class ModeTable:
         n, ns = self.n, self.nslot
         shapes = {"H": (), "look": (), "PhiT": (n, n), "gam": (n,), "AT": (n, n), "c": (n,), "G": (ns, n),
                   "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "Gd": (ns, 3, n + 1), "Fb": (ns, 6), "inv_d": (n + 1,),
-                  "Tg": (ns, MAX_TERMS, n + 1), "KT": (), "settleT": (n, n), "ST": (n, 5 * ns), "S0": (5 * ns,)}
+                  "Tg": (ns, MAX_TERMS, n + 1), "KT": (), "settleT": (n, n), "ST": (n, 5 * ns), "S0": (5 * ns,),
+                  "Tp": (len(self.turning), MAX_TERMS, n + 1), "KP": ()}
         old = getattr(self, "H", None)
         for name, shape in shapes.items():
             new = np.zeros((capacity, *shape))
@@ -873,7 +929,10 @@ class ModeTable:
         the threads of a process share a cached table)."""
         with self._lock:
             m = self.id(key)
-            return m if self.built[m] else self._build(m, key)
+            if not self.built[m]:
+                self._build(m, key)
+                self.turning_rows(m)
+            return m
 
     def _build(self, m, key):
         system, n = self.system, self.n
@@ -933,6 +992,19 @@ class ModeTable:
         Tg = np.zeros(self.Tg.shape[1:])
         KT, Gd, Fb = self._guard_series(np.hstack([G, g0[:, None]]) * d, B, 1.0 / d, Tg)
         return float(h), E, 1.0 / d, KT, Gd, Fb, Tg
+
+    def turning_rows(self, m):
+        """The Taylor series in s over mode m's step of each coordinate in ``turning`` (KP[m] terms, rows
+        Tp[m] applied to (y, 1)), made as the guards' are (:meth:`_guard_series`, in the mode's balanced
+        coordinates, its scaling by powers of 2 exact); KP[m] = 0 when they do not reach round-off within
+        MAX_TERMS terms (the peaks are then the samples')."""
+        if not len(self.turning):
+            return
+        n, d = self.n, 1.0 / self.inv_d[m]
+        aug = np.zeros((n + 1, n + 1))
+        aug[:n, :n], aug[:n, n] = self.AT[m].T, self.c[m]
+        B = aug * self.H[m] * d[None, :] / d[:, None]
+        self.KP[m] = self._guard_series(np.eye(n + 1)[self.turning[:, 0]] * d, B, self.inv_d[m], self.Tp[m])[0]
 
     def screen_rows(self, m):
         """The rows (each applied to (y, 1)) of what :func:`screen` reads of a state in mode m at every step,
@@ -1235,7 +1307,8 @@ class Propagator:
         while active.size:
             loop(active, t, t_end, Y, M, t_out, n_t_out, i_out, every, tab.H, tab.PhiT, tab.gam, tab.AT, tab.c, tab.G,
                 tab.g0, tab.GA, tab.Gc, tab.Gd, tab.Fb, tab.inv_d, tab.Tg, tab.KT, tab.settleT, tab.has_settle, tab.trans_built(), tab.look, tab.ng, self.chatter, out_t, out_y,
-                *ev, counters, fallen, self._W, self._work, code, n_out, n_ev, n_fallen, tab.ST, tab.S0, peak, keep)
+                *ev, counters, fallen, self._W, self._work, code, n_out, n_ev, n_fallen, tab.ST, tab.S0, tab.Tp, tab.KP,
+                tab.turning, peak, keep)
             again, grow = [], False
             for b in active:
                 ts[b].append(out_t[b, :n_out[b]].copy())

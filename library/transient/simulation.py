@@ -261,11 +261,11 @@ def simulate(system, t_end, initial=None, *, t_start=0.0, solver=None, method=No
         instead of one a step, for a study of many runs. With "summary" and "events" the
         exact propagator's default step samples the least-damped oscillation of each mode,
         not every one (:class:`~aeroelastic.solvers.exact.ExactBackend`): the switches are
-        found at any step, and the peaks are the samples' maxima (low by at most
-        ``1 - cos(pi / 40)`` = 0.3 % of the motion at that frequency, more of faster
-        components: on the 48-state stabilator's limit cycle its pitch 0.18 %, a lag state
-        up to 5 %; over starts of 2 to 10 deg its pitch 0.19 %, a wing mode 3.8 %, another
-        state 7 %).
+        found at any step. A coordinate's peak (one with a rate state) is the largest of its samples
+        and its turns between them found on the exact trajectory (where its rate changes sign):
+        exact to round-off unless a swing is sampled about twice a cycle or less; the other states'
+        are sample maxima (low by at most ``1 - cos(pi / 40)`` = 0.3 % of the motion at that
+        frequency, more of faster components: on the 48-state stabilator a rate or a lag up to 7 %).
     confirm : bool
         With ``record="summary"``: settle a limit cycle, non-periodic or
         growing reading by shooting a periodic orbit from the run's last
