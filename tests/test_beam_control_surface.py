@@ -195,8 +195,9 @@ def test_freeplay_alone_makes_the_limit_cycle_amplitude_proportional_to_the_gap(
         delta = run["aileron.delta"][run.t > 3.0]
         amplitudes.append(0.5 * (delta.max() - delta.min()) / np.radians(gap))
     # a linear system with a dead band and no preload is homogeneous of degree one: twice the gap and the start
-    # give twice the motion at every time. The exact propagator switches at the band's edges to its event
-    # tolerance (1e-10 of the switching time's scale), the only place the two runs differ beyond round-off
+    # give twice the motion at every time. The exact propagator has no tolerance but its chatter resolution,
+    # itself a fraction of the half-width (scale-free too); its switch times are Newton's on the exact flow, to
+    # rounding, so the runs differ by the rounding of some 140 switches and 4 s of steps, which 1e-8 bounds
     # (measured ratio 1 - 2e-16; the cycle is 1.85 x the gap)
     assert amplitudes[1] == pytest.approx(amplitudes[0], rel=1e-8)
     assert 1.2 < amplitudes[0] < 3.0
