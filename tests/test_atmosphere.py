@@ -10,6 +10,7 @@ from aeroelastic.conditions import atmosphere as isa
 from aeroelastic.casefiles.loader import load_case
 from aeroelastic.errors import FileFormatError, ParameterError
 from aeroelastic.flutter.analysis import case_flutter
+from conftest import EPS
 
 R_EARTH = 6356766.0   # m, the ISA's nominal Earth radius for geopotential altitude
 G0, R_AIR, LAPSE = 9.80665, 287.05287, 0.0065   # ISA constants (ICAO Doc 7488/3)
@@ -42,21 +43,25 @@ def test_troposphere_against_its_closed_form(h):
 
 
 def test_feet_and_metres_give_one_atmosphere():
-    # 10000 ft = 3048 m exactly: the US density is the SI one over 515.3788 (kg/m^3 per slug/ft^3). The
-    # conversions are one product or quotient by 0.3048 (two roundings, 1 eps), no BLAS: 1e-15 is 4.5 eps; the
-    # range is start + i step with an exact step of 1000 m, exact (arange's too)
-    assert isa.altitude_value("10000 ft", units="SI") == pytest.approx(3048.0, rel=1e-15)
-    assert isa.altitude_value("3048 m", units="US") == pytest.approx(10000.0, rel=1e-15)
+    # 10000 ft = 3048 m exactly: the US density is the SI one over 515.3788 (kg/m^3 per slug/ft^3). Feet to
+    # metres is 10000 x 0.3048 (the stored 0.3048 and the product: two roundings of half an ulp, 1 eps); metres
+    # to feet is 3048 x (1 / 0.3048) (the stored 0.3048, the reciprocal and the product: 1.5 eps); a wrong
+    # factor would be off by percents. The range is 0 + i x 1000 m with linspace's exact step: exact
+    assert isa.altitude_value("10000 ft", units="SI") == pytest.approx(3048.0, rel=EPS, abs=0)
+    assert isa.altitude_value("3048 m", units="US") == pytest.approx(10000.0, rel=1.5 * EPS, abs=0)
     assert isa.density(10000.0, units="US") * 515.378818 == pytest.approx(isa.density(3048.0), rel=1e-8)
-    np.testing.assert_allclose(isa.altitude_range("0:12000m:13"), np.arange(0.0, 12001.0, 1000.0), rtol=1e-15)
+    np.testing.assert_array_equal(isa.altitude_range("0:12000m:13"), np.arange(0.0, 12001.0, 1000.0))
 
 
 def test_equivalent_airspeed_is_equal_dynamic_pressure():
     rho = isa.density(6000.0)
     eas = isa.equivalent_airspeed(200.0, rho)
-    # a quotient, a square root and products, each within half an ulp, squared once: under 10 eps; 1e-14 is 45
-    assert 0.5 * 1.225 * eas**2 == pytest.approx(0.5 * rho * 200.0**2, rel=1e-14)
-    assert isa.true_airspeed(eas, rho) == pytest.approx(200.0, rel=1e-14)
+    # eas = 200 sqrt(rho / 1.225): the quotient, the square root (which halves the quotient's error) and the
+    # product, 2.5 roundings of half an ulp; squared, 5, plus the square's and the product by 1.225: 7; the right
+    # side's product by 40000 (exact) one more: 8 half-ulps, 4 eps. Back to TAS: eas's 2.5, the quotient 0.5
+    # (through the square root), the square root and the product: 5 half-ulps, 2.5 eps. A wrong rho_0 is off by %
+    assert 0.5 * 1.225 * eas**2 == pytest.approx(0.5 * rho * 200.0**2, rel=4 * EPS, abs=0)
+    assert isa.true_airspeed(eas, rho) == pytest.approx(200.0, rel=2.5 * EPS, abs=0)
 
 
 @pytest.mark.parametrize("value, match", [("3000 furlongs", "cannot read"), ("100 km", "outside the standard"),
@@ -135,6 +140,7 @@ def test_simulate_speed_of_an_eas_case_is_eas(capsys, tmp_path):
     rho = load_case(path).flight["density"]
     main(["simulate", str(path), "--speed", "150", "--t-end", "1", "--json"])  # its status: 1 s is short
     out = json.loads(capsys.readouterr().out)
-    # the library's own quotient, square root and product on the same density (three roundings, no BLAS;
-    # the JSON's 17 digits round-trip exactly): a few eps apart, and 1e-12 far below a wrong speed type's 3 %
-    assert out["speed"] == pytest.approx(150.0 * math.sqrt(isa.sea_level_density("US") / rho), rel=1e-12)
+    # the library's quotient, square root and product on the same density, and the test's: 2.5 roundings of
+    # half an ulp each side (the quotient's halved by the square root), no BLAS; the JSON's 17 digits round-trip
+    # exactly: 2.5 eps, far below a wrong speed type's 3 %
+    assert out["speed"] == pytest.approx(150.0 * math.sqrt(isa.sea_level_density("US") / rho), rel=2.5 * EPS, abs=0)

@@ -20,7 +20,7 @@ from aeroelastic.flutter.tracking import TrackingWarning
 from aeroelastic.flutter.analysis import K_END, POINTS_PER_DOUBLING
 from aeroelastic.transient.window import PERIODS, observation_window
 
-from conftest import ROOT
+from conftest import EPS, ROOT, pencil_eig_atol
 
 
 def without_speeds(spec):
@@ -80,8 +80,9 @@ def test_no_flutter_is_reported_with_the_speed_searched_to(tmp_path, capsys):
     assert "flutter (pk): speeds" in err  # progress on stderr, one line per extension
     assert main(["flutter", str(path), "--method", "pk", "--json"]) == 0
     out, _ = capsys.readouterr()
-    # the same sweep of the same case, deterministic, printed with 17 digits: equal but for the JSON's text
-    assert json.loads(out)["searched_up_to"] == pytest.approx(result.searched_up_to, rel=1e-12)
+    # the same sweep of the same case ends on the same point of the same geometric grid (a grid point, not
+    # an iterate), printed with 17 digits, which round-trip a double: exact
+    assert json.loads(out)["searched_up_to"] == result.searched_up_to
     assert json.loads(out)["undecided"] is None and "ambiguous between 191" in json.loads(out)["settled"]
     # the k method, on the same case, cannot tell them apart either (near k = 0.138), and settles it alike
     with pytest.warns(TrackingWarning, match="ambiguous"):
@@ -110,20 +111,31 @@ def test_a_structure_without_elastic_modes_asks_for_speeds():
         observation_window(g.compile())
 
 
+def _window_rtol(system):
+    """Round-off bound of observation_window relative to periods 2 pi / omega: the pencil K - omega^2 M's
+    lowest eigenvalue to its dense solver's bound (conftest.pencil_eig_atol), halved by the square root,
+    plus the square root's, 2 pi's and the quotient's roundings and those of 2 pi / omega here (5 half-ulps)."""
+    M, _, K = system.at(speed=0.0, density=0.0).second_order(None)
+    lam, atol = pencil_eig_atol(K, M)
+    i = np.argmin(np.where(np.abs(lam) > 0, np.abs(lam), np.inf))
+    return atol[i] / (2 * abs(lam[i])) + 2.5 * EPS
+
+
 def test_the_window_is_a_stated_number_of_periods_of_the_lowest_mode():
     # the freeplay oscillator: 800 N/m on 2 kg with the stop engaged (its reference
-    # mode), omega = 20 rad/s; Fung's bridge: the plunge, omega_h = 0.88034084 rad/s. Both pencils are
-    # diagonal, which the QZ algorithm leaves as they are: omega^2 = K_ii / M_ii rounded once, then a square
-    # root and a quotient, a few eps (measured 0 under five BLAS kernels); 1e-12 is far below the next mode's
-    # window (the pitch's is 2.7 times shorter). The run's last instant is its t_end, the window itself.
+    # mode), omega = 20 rad/s; Fung's bridge: the plunge, omega_h = 0.88034084 rad/s: the window to the
+    # round-off of the pencil's eigenvalue (_window_rtol, a few eps), where the next mode's window (the
+    # pitch's) is 2.7 times shorter. The run's last instant is its t_end, the window itself.
     oscillator = load_case("freeplay-oscillator")
-    assert observation_window(oscillator.compile()) == pytest.approx(PERIODS * 2 * math.pi / 20.0, rel=1e-12)
+    system = oscillator.compile()
+    assert observation_window(system) == pytest.approx(PERIODS * 2 * math.pi / 20.0, rel=_window_rtol(system), abs=0)
     bridge = load_case("fung-bridge").compile()
-    assert observation_window(bridge) == pytest.approx(PERIODS * 2 * math.pi / 0.88034084, rel=1e-12)  # the file's omega_h
+    assert observation_window(bridge) == pytest.approx(PERIODS * 2 * math.pi / 0.88034084,  # the file's omega_h
+                                                       rel=_window_rtol(bridge), abs=0)
     # a case without t_end runs over that window
     oscillator.simulate_options.pop("t_end")
     sol = oscillator.simulate(n_output=11)
-    assert sol.t[-1] == pytest.approx(PERIODS * 2 * math.pi / 20.0, rel=1e-12)
+    assert sol.t[-1] == pytest.approx(PERIODS * 2 * math.pi / 20.0, rel=_window_rtol(system), abs=0)
 
 
 def test_progress_goes_to_stderr_and_only_for_long_loops(capsys):

@@ -10,6 +10,7 @@ from aeroelastic.transient.campaign import axis, campaign_tasks, design, history
 from aeroelastic.cli import main
 from aeroelastic.errors import ParameterError
 from aeroelastic.transient.sweep import task_key
+from conftest import EPS
 
 DEG = math.pi / 180.0
 
@@ -97,9 +98,12 @@ def test_the_command_prints_its_summary_as_json(capsys, tmp_path):
 
 
 def test_axes_and_designs():
-    # the ends converted to radians (one product each), then linspace's lo + i (hi - lo) / 3: a few roundings
-    # on either side, no BLAS (measured 0); 1e-15 is 4.5 eps
-    assert axis("0.5deg:2deg:4", quantity="rotation") == pytest.approx(np.radians([0.5, 1.0, 1.5, 2.0]).tolist(), rel=1e-15)
+    # the ends converted to radians (one product by pi/180 each, as np.radians makes), then linspace's
+    # lo + i (hi - lo) / 3: the difference (its ends' half-ulps amplified by (|hi| + |lo|) / |hi - lo| = 5/3,
+    # and its own), the quotient, the product by i and the sum, against np.radians' one product: at most
+    # 5.4 half-ulps (at 1.5 deg), 2.7 eps; a wrong conversion or spacing is off by percents
+    assert axis("0.5deg:2deg:4", quantity="rotation") == pytest.approx(np.radians([0.5, 1.0, 1.5, 2.0]).tolist(),
+                                                                       rel=2.7 * EPS, abs=0)
     assert axis("1,2.5") == [1.0, 2.5]
     assert axis("1:2") == [1.0, 2.0]   # LO:HI, the two ends, as every command's --speeds takes it
     with pytest.raises(ParameterError, match="a:b:n"):

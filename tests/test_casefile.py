@@ -59,7 +59,8 @@ def test_builtin_cases_are_listed_and_load():
 def test_degrees_are_converted_for_rotations(tmp_path):
     case = load_case(write(tmp_path, GOOD))
     gap = case.graph.components[1]
-    assert gap.half_width == pytest.approx(np.radians(0.5), rel=1e-15)  # one product by pi/180 each side: 1 ulp
+    # "0.5deg" is 0.5 times the double pi/180, as np.radians computes it: the same one IEEE product, exact
+    assert gap.half_width == np.radians(0.5)
     sol = case.simulate()
     assert sol["wing.alpha"][0] == pytest.approx(np.radians(2.0))
     # released outside the band it comes back through it: both edges are crossed

@@ -64,7 +64,9 @@ def frequencies(case):
 
 def test_case_is_the_linear_case_with_a_flap_gap(case, bounds):
     element = next(c for c in case.compile().components if c.name.endswith("beta_freeplay"))
-    assert element.half_width == pytest.approx(math.radians(2.12), rel=1e-12)  # a unit conversion: an ulp or two
+    # half_width_deg read as np.radians does it: 2.12 times the double pi/180, the one product math.radians
+    # makes (no other rounding on either side): exact
+    assert element.half_width == math.radians(2.12)
     # the stiffness defaults to the flap spring K_beta = I_beta omega_beta^2 = 3.9 N m/rad/m (Table A.1)
     assert element.stiffness == pytest.approx(3.895, rel=1e-3)
     # with the full spring the describing function's upper bound is the linear flutter speed

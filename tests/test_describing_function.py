@@ -42,23 +42,31 @@ def test_quadrature_equals_the_closed_form(element):
 def test_closed_form_limits_and_a_value():
     assert np.all(closed_form(np.linspace(0.1, 1.0, 10) * DELTA) == 0.0)
     big = 1e6 * DELTA
-    # K_eq/K = 1 - (4/pi) delta/A + O((delta/A)^3): the series' truncation is 1e-18, and the closed form's
-    # asin and sqrt of r = 1e-6 and the difference from 1 round to a few eps: 1e-12 is far above both
-    assert closed_form(big) / K == pytest.approx(1 - 4 / np.pi * 1e-6, rel=1e-12)
-    # at A = sqrt(2) delta: asin = pi/4 and r sqrt(1 - r^2) = 1/2, each to an ulp or two of r = 1/sqrt(2),
-    # amplified 2.8 times by the difference 0.5 - 1/pi: about 10 eps, under the 45 of 1e-14
-    assert closed_form(np.sqrt(2) * DELTA) / K == pytest.approx(0.5 - 1 / np.pi, rel=1e-14)
+    # K_eq/K = 1 - (4/pi) delta/A + O((delta/A)^3): the series' truncation is 1e-18 (0.01 eps); the terms
+    # of size r = 1e-6 carry their few roundings at 1e-6 of the result, which rounds at the difference from 1,
+    # the product by K and the quotient (3 half-ulps) and at 1 - 4 r / pi here (1): 4 half-ulps, 2 eps
+    assert closed_form(big) / K == pytest.approx(1 - 4 / np.pi * 1e-6, rel=2 * EPS, abs=0)
+    # at A = sqrt(2) delta: asin = pi/4 and r sqrt(1 - r^2) = 1/2 in terms of order 1, absolutely: r's
+    # three roundings through asin's slope sqrt(2) (3 half-ulps), asin's own (up to 4 ulp, numpy's SIMD
+    # paths included: 4 of these, as ulp(pi/4) is half an eps), r sqrt(1 - r^2) (r's error twice, the
+    # square, difference, root and product: 6), their sum and the product by 2/pi (2); the difference from
+    # 1 is exact (Sterbenz), K's product and quotient 0.4 here, 1/pi and pi's own representation 1: 20
+    # half-ulps, 10 eps absolute of a value 0.18 (a wrong slope or bound is off by 1e-2 or more)
+    assert closed_form(np.sqrt(2) * DELTA) / K == pytest.approx(0.5 - 1 / np.pi, rel=0, abs=10 * EPS)
 
 
 def test_bias_and_preload_against_adaptive_quadrature():
+    check_rtol = 1e-7  # the library's Gauss rules on the kinks' pieces against adaptive quadrature
     fp = FreeplaySpring("fp", stiffness=K, half_width=DELTA, preload=0.05)
     for A, bias in [(0.05, 0.01), (0.015, 0.01), (0.3, -0.02)]:
         r = (np.array([-DELTA, DELTA]) - bias) / A
         r = r[np.abs(r) < 1]
         kinks = np.sort(np.concatenate((np.mod(np.arcsin(r), 2 * np.pi), np.pi - np.arcsin(r))))
+        # the reference quadrature is asked for 1e-5 of the tolerance the comparison checks, so that its own
+        # error does not enter it (quad's epsrel is a request on the reference, not a tolerance of the test)
         exact, _ = quad(lambda th: fp.force(bias + A * np.sin(th)) * np.sin(th), 0, 2 * np.pi, points=kinks,
-                        epsabs=1e-14, epsrel=1e-12, limit=200)
-        assert equivalent_stiffness(fp, A, bias=bias) == pytest.approx(exact / (np.pi * A), rel=1e-7)
+                        epsabs=1e-14, epsrel=1e-5 * check_rtol, limit=200)
+        assert equivalent_stiffness(fp, A, bias=bias) == pytest.approx(exact / (np.pi * A), rel=check_rtol)
 
 
 def test_a_linear_law_is_its_own_equivalent():

@@ -15,6 +15,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
+from conftest import EPS
+
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 
@@ -84,8 +86,9 @@ def test_freeplay_oscillator(run_example):
     ns, folder = run_example("plot_freeplay_oscillator")
     # Analytic period T = 2 pi/w + 4 delta/(w X) = 0.36415927 s; the switches are
     # located to the integration tolerance (rtol 1e-9 in the case). The example's period_analytic is this
-    # formula on the same numbers (a few roundings, no BLAS): 1e-12 only guards the example's constants.
-    assert ns["period_analytic"] == pytest.approx(2 * math.pi / 20 + 4 * 0.01 / (20 * 0.04), rel=1e-12)
+    # formula in this order on the same numbers (sqrt(800 / 2) is 20 and 0.05 - 0.01 is 0.04 in binary too):
+    # the same IEEE operations, exact; a wrong constant in the example is off by percents
+    assert ns["period_analytic"] == 2 * math.pi / 20 + 4 * 0.01 / (20 * 0.04)
     assert abs(ns["relative_error"]) < 1e-6
     assert abs(ns["relative_error_scipy"]) < 1e-6
     assert ns["period_spread"] < 1e-6             # s: every period the same
@@ -166,8 +169,10 @@ def test_hodges_pierce(run_example):
     assert ns["flutter_speed_case"] == pytest.approx(ns["flutter_speed_pk"], rel=1e-9)
     assert ns["flutter_speed_pk"] == pytest.approx(2.1839, rel=1e-3)      # regression, U/(b omega_alpha)
     assert ns["flutter_frequency_pk"] == pytest.approx(0.6490, rel=1e-3)  # regression, omega/omega_alpha
-    # Closed form: sqrt(mu r_alpha2 / (1 + 2a)) = sqrt(8), the example's few roundings against one.
-    assert ns["divergence_speed_analytic"] == pytest.approx(math.sqrt(8.0), rel=1e-12)
+    # Closed form: sqrt(mu r_alpha2 / (1 + 2a)) = sqrt(8): the decimals 0.24 and 0.2 (a half-ulp each, a's
+    # weighed by 2a / (1 + 2a) = 2/3), the product, 1 + 2a and the quotient: 4.7 half-ulps, halved by the
+    # square root, plus its own: 3.3 half-ulps, under 2 eps
+    assert ns["divergence_speed_analytic"] == pytest.approx(math.sqrt(8.0), rel=2 * EPS, abs=0)
     assert ns["divergence_speed"] == pytest.approx(math.sqrt(8.0), rel=1e-3)
     assert ns["max_growth_below"] < 0.0 < ns["max_growth_above"]
     assert (folder / "hodges_pierce_vg.png").is_file()
@@ -371,11 +376,15 @@ def test_swept_wing_built_from_components(run_example):
     beam = ns["wing"].beam
     # at t = 0 only the hinge is turned, 3 deg nose up about the spindle at 0.4 x 0.8 m normal to the
     # plane of symmetry: the tip's elastic axis moves down by (x - x_s) theta, exactly (a rigid rotation);
-    # at t = 0 that is the output row times the initial state, whose one nonzero entry is the pitch: a few
-    # products on either side (an ulp or two; 1e-12 is 4500 eps), and the hinge angle degrees(radians(3))
+    # at t = 0 that is the output row times the initial state, whose one nonzero entry is the pitch (the
+    # other products are exact zeros): each side forms the tip's x from the planform (at most 8 roundings of
+    # terms of |x_tip|, the library's interpolation included), the arm x - x_s (amplified by
+    # |x_tip| / |x_tip - x_s|) and the product by theta: 2 x 8 half-ulps times that amplification plus 2, and
+    # the hinge angle degrees(radians(3)): two products and the two constants pi/180, 180/pi, 2 eps
     x_tip = float(beam.leading_edge(beam.semispan)) + 0.4 * float(beam.chord(beam.semispan))
-    assert ns["tip_deflection"][0] == pytest.approx(-(x_tip - 0.32) * math.radians(3.0), rel=1e-12)
-    assert ns["hinge_angle"][0] == pytest.approx(3.0, rel=1e-12)
+    arm_rtol = (8 * abs(x_tip) / abs(x_tip - 0.32) + 1) * EPS
+    assert ns["tip_deflection"][0] == pytest.approx(-(x_tip - 0.32) * math.radians(3.0), rel=arm_rtol, abs=0)
+    assert ns["hinge_angle"][0] == pytest.approx(3.0, rel=2 * EPS, abs=0)
     # below the flutter speed the motion does not grow: the last half second moves less than the start
     assert ns["hinge_amplitude"] < 3.0 and ns["n_switches"] > 0
     # the state-space flutter speed of the Roger fit against p-k on the strip table itself (a second

@@ -13,7 +13,7 @@ carries to ground, read from its guards.
 import numpy as np
 import pytest
 
-from conftest import eig_atol
+from conftest import EPS, eig_atol
 
 import aeroelastic as ae
 from aeroelastic.components import (CoulombFriction, ExternalForce, FreeplaySpring, Ground, LinearDamper, LinearSpring,
@@ -242,7 +242,11 @@ def test_reaction_on_ground_balances_the_spring(solver):
     k, x0, P = 100.0, 0.05, 1.5
     system, initial = held_by_friction(10.0, k=k, x0=x0, push=P)
     y = system.initial_state(initial)
-    assert friction_reaction(system, y) == pytest.approx(P - k * x0, rel=1e-12)  # -3.5: a few roundings
+    # lambda = -3.5 from the library's P - k x0 (terms up to 5, with its stuck mode's one-row solve: a
+    # product and a quotient), read back through the guards F_s -+ lambda (13.5, 6.5) and their half
+    # difference (7), against k x0 and the difference here: 54 half-ulps of unit terms, 27 eps absolute; a
+    # sign or a lost preload is off by 1.5 or more
+    assert friction_reaction(system, y) == pytest.approx(P - k * x0, rel=0, abs=27 * EPS)
     assert system.guard_values(0.0, y, system.mode_key({"fr": "stick"})) == pytest.approx([13.5, 6.5])
     sol = system.simulate(1.0, initial, solver=solver)
     assert sol.n_events == 0 and sol.info["final_mode"]["fr"] == "stick"

@@ -168,8 +168,8 @@ def test_lag_states_carry_their_coordinates_quantity(stabilator, burkhart):
     system, _ = stabilator
     i = system.state_index("aero.lag3.pitch")
     assert system.quantity(i) == "rotation"
-    # "1deg" is 1 times pi/180, as np.radians computes it: at most an ulp apart (2.2e-16), 1e-15 is 4.5 eps
-    assert system.initial_state({"aero.lag3.pitch": "1deg"})[i] == pytest.approx(np.radians(1.0), rel=1e-15)
+    # "1deg" is 1 times the double pi/180, the one IEEE product np.radians makes: exact
+    assert system.initial_state({"aero.lag3.pitch": "1deg"})[i] == np.radians(1.0)
     for name in ("aero.lag_d.mode1.pitch", "aero.lag_v.mode1.pitch"):
         assert burkhart.quantity(burkhart.state_index(name)) == "rotation"
     assert burkhart.quantity(burkhart.state_index("aero.lag_d.pitch.mode1")) == "generalized"

@@ -28,11 +28,11 @@ def test_matched_point_is_where_the_flutter_speed_equals_mach_times_a():
     again = case_flutter(load_case("goland", edit=lambda d: d["aero"].update(density=rho)), "pk",
                          SPEEDS * np.sqrt(1.225 / rho))
     assert again.flutter_speed == pytest.approx(0.45 * a, rel=1e-4)
-    # the matched speed is M times the same ISA speed of sound at the same altitude, and the EAS the same
-    # V sqrt(rho / rho_0) (rho_0 = 1.225 is the ISA's): the same few scalar operations, a few ulps at
-    # most apart; 1e-12 (4500 eps) is slack for a libm of other rounding, well below any physics error
-    assert found.speed == pytest.approx(0.45 * a, rel=1e-12)
-    assert found.equivalent_speed == pytest.approx(found.speed * np.sqrt(rho / 1.225), rel=1e-12)
+    # the matched speed is M times the ISA's speed of sound at the altitude found, and the EAS
+    # V sqrt(rho / rho_0) (rho_0 = 1.225 is the ISA's): the library evaluates the same atmosphere function at
+    # the same altitude and then these operations in this order, so the same IEEE results: exact
+    assert found.speed == 0.45 * a
+    assert found.equivalent_speed == found.speed * np.sqrt(rho / 1.225)
 
 
 def test_the_equivalent_flutter_speed_moves_little_with_altitude():
@@ -61,9 +61,9 @@ def test_flutter_command_at_an_altitude_and_matched(capsys):
     assert main(["flutter", "goland", "--altitude", "3000m", "--speeds", "100:200:21", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["altitude"] == 3000.0 and out["density"] == pytest.approx(0.909254, rel=1e-6)
-    # V / a with the ISA's a at the same altitude, as the command divides: one rounding apart (JSON keeps
-    # 17 digits), 1e-12 is slack for the printing
-    assert out["flutter_mach"] == pytest.approx(out["flutter_speed"] / isa.speed_of_sound(3000.0), rel=1e-12)
+    # V / a with the ISA's a at the same altitude, the one quotient the command makes, and JSON's 17 digits
+    # round-trip both: exact
+    assert out["flutter_mach"] == out["flutter_speed"] / isa.speed_of_sound(3000.0)
     assert main(["flutter", "goland", "--matched", "--mach", "0.45", "--speeds", "100:200:21",
                  "--altitudes", "0:8000m:5"]) == 0
     text = capsys.readouterr().out

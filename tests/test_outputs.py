@@ -12,6 +12,7 @@ from aeroelastic.casefiles.loader import load_case
 from aeroelastic.cli import main
 from aeroelastic.errors import FileFormatError
 from aeroelastic.transient.outputs import case_outputs
+from conftest import EPS
 
 
 
@@ -34,15 +35,22 @@ def test_a_rigid_pitch_moves_every_point_about_the_spindle(stabilator):
     theta = math.radians(2.0)
     q = _pitch_only(system, theta)
     # the spindle normal to the plane of symmetry at x_s = 1.2 m: a nose-up rotation theta moves a point
-    # at x down by (x - x_s) theta, exactly (the rigid field is linear in x): the output is that product of
-    # the same planform coordinates, a few roundings (measured 0); 1e-12 is slack for their order
+    # at x down by (x - x_s) theta, exactly (the rigid field is linear in x): the output row times q, whose
+    # one nonzero entry is the pitch (the other products are exact zeros); each side forms the tip's x from
+    # the planform (at most 8 roundings of terms of |x_tip|, the library's interpolation included), the arm
+    # (amplified by |x_tip| / |x_tip - x_s|) and the product by theta
     x_tip = float(beam.leading_edge(beam.semispan)) + float(beam.elastic_axis(1.0)) * float(beam.chord(beam.semispan))
-    assert outputs["tip_deflection"].values(system, q)[0] == pytest.approx(-(x_tip - 1.2) * theta, rel=1e-12)
-    # about the swept elastic axis the same rotation is a twist theta cos(sweep_EA) (31.6468 deg)
+    arm_rtol = (8 * abs(x_tip) / abs(x_tip - 1.2) + 1) * EPS
+    assert outputs["tip_deflection"].values(system, q)[0] == pytest.approx(-(x_tip - 1.2) * theta, rel=arm_rtol,
+                                                                           abs=0)
+    # about the swept elastic axis the same rotation is a twist theta cos(sweep_EA) (31.6468 deg): each side
+    # one cosine (within 4 ulp), the degrees' product and the products by theta, and the library's dot product
+    # n . n_s of unit vectors (3 terms): 24 half-ulps, 12 eps; a wrong axis is off by the cosine's percents
     assert outputs["tip_twist"].values(system, q)[0] == pytest.approx(theta * math.cos(math.radians(31.6468)),
-                                                                       rel=1e-12)
-    # the hinge angle is the spindle's state itself, read through a unit output row: exact but for an ulp
-    assert outputs["hinge_angle"].values(system, q)[0] == pytest.approx(theta, rel=1e-15)
+                                                                       rel=12 * EPS, abs=0)
+    # the hinge angle is the spindle's state itself, read through a unit output row: 1 x theta plus exact
+    # zeros, in any order of summation: exact
+    assert outputs["hinge_angle"].values(system, q)[0] == theta
 
 
 def test_hinge_moment_is_the_freeplay_law(stabilator):
@@ -50,10 +58,10 @@ def test_hinge_moment_is_the_freeplay_law(stabilator):
     moment = next(o for o in case_outputs(case, system) if o.name == "hinge_moment")
     assert moment.quantity == "moment"
     # +-1 deg dead band, then the actuator's 1.5e6 N m/rad: at 10 deg 1.5e6 x 9 deg, inside it none
-    # (k (theta - delta) against k times 9 deg: a subtraction of nearly equal radians loses at most
-    # |theta| / |theta - delta| = 1.1 ulps; 1e-12 is slack)
+    # (k (theta - delta) against k times 9 deg: theta's and delta's conversions weigh (10 + 1) / 9 in the
+    # difference, which rounds too, then the product; here a conversion and a product: 5.2 half-ulps, 3 eps)
     assert moment.values(system, _pitch_only(system, math.radians(10.0)))[0] == pytest.approx(
-        1.5e6 * math.radians(9.0), rel=1e-12)
+        1.5e6 * math.radians(9.0), rel=3 * EPS, abs=0)
     assert moment.values(system, _pitch_only(system, math.radians(0.5)))[0] == 0.0
 
 
@@ -65,9 +73,10 @@ def test_a_bending_mode_deflects_the_tip_as_the_beam_does(stabilator):
     tip = next(o for o in case_outputs(case, system) if o.name == "tip_deflection").values(system, q)[0]
     # the planform's mode shape at the tip's elastic axis is the beam's own tip deflection (the two
     # routes, planform interpolation and the beam station, agree to round-off: the tip is a node of both,
-    # where the shape functions are 1 and 0; measured 2e-16, 1e-12 is slack for sums in another order)
+    # where the shape functions are 1 and 0 up to the rounding of the station's coordinate: a two-node
+    # interpolation's two products and a sum, and that coordinate, on each side: 8 half-ulps, 4 eps)
     w, _, _ = wing.planform_modes.stations(np.array([1.0]))
-    assert tip == pytest.approx(w[0, 0], rel=1e-12)
+    assert tip == pytest.approx(w[0, 0], rel=4 * EPS, abs=0)
 
 
 def test_output_entries_of_a_case_file():
@@ -107,9 +116,9 @@ def test_simulate_reports_outputs_in_metres_and_degrees_and_writes_them(tmp_path
     rows = list(csv.reader(table.open()))
     assert rows[0][:5] == ["t [s]", "tip_deflection [m]", "tip_twist [deg]", "hinge_angle [deg]",
                            "hinge_moment [N m]"]
-    # the initial pitch, in deg: 10 deg to rad and back is a few ulps off 10, which the table's 10 significant
-    # digits print as 10 exactly; 1e-12 is slack
-    assert float(rows[1][3]) == pytest.approx(10.0, rel=1e-12)
+    # the initial pitch, in deg: 10 deg to rad and back is within 2 eps of 10, which the table's 10
+    # significant digits print as 10 exactly
+    assert float(rows[1][3]) == 10.0
     main(args + ["--all-states"])
     assert "aero.lag1.mode1" in capsys.readouterr().out
 
@@ -160,8 +169,9 @@ def test_limits_on_outputs(capsys):
     main(args + ["--limit", "hinge_angle=20deg", "--json"])
     out = json.loads(capsys.readouterr().out)
     # the hinge angle is the spindle's rotation: its bound is that state's, in rad there
-    # "20deg" is 20 pi/180 as math.radians computes it (an ulp apart at most), and JSON keeps 17 digits
-    assert out["limits"] == {"spindle.pitch": pytest.approx(math.radians(20.0), rel=1e-15)}
+    # "20deg" is 20 times the double pi/180, the one IEEE product math.radians makes, and JSON's 17 digits
+    # round-trip it: exact
+    assert out["limits"] == {"spindle.pitch": math.radians(20.0)}
     assert out["limits_text"].startswith("|hinge_angle| (spindle.pitch) <= 20 deg")
     main(args + ["--json"])
     assert json.loads(capsys.readouterr().out)["limits_text"].startswith("|hinge_angle| (spindle.pitch) <= 1000 deg")

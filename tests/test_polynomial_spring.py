@@ -68,9 +68,10 @@ def test_law_and_exact_jacobian():
     q, v = np.array([0.2, -0.4]), np.zeros(2)  # s = -0.6
     # the nonlinear part is the law less its linear term k1 s, on flange_b; -it on flange_a
     f = force.force(0.0, q, v)
-    # the same polyval less the same k1 s, the same operations but for the sign flips: exact to an ulp
-    # of their difference (measured: equal), 1e-14 is 45 eps of slack
-    np.testing.assert_allclose(f, np.array([-1, 1]) * (spring.force(-0.6) - 2 * -0.6), rtol=1e-14)
+    # the same polyval of the same s = q_b - q_a less the same k1 s, times the signs: the same IEEE
+    # operations, exact (a wrong sign or a k1 s not taken off is off by the whole term)
+    s = q[1] - q[0]
+    np.testing.assert_array_equal(f, np.array([-1, 1]) * (spring.force(s) - 2 * s))
     # exact Jacobian against a central difference (error h^2 f'''/6 ~ 1e-12)
     h = 1e-6
     jq, jv = force.jacobian(0.0, q, v)
@@ -78,9 +79,13 @@ def test_law_and_exact_jacobian():
                                for e in np.eye(2)])
     np.testing.assert_allclose(jq, numeric, rtol=1e-8, atol=1e-9)
     assert not jv.any()
-    # the integrated law by Horner against its terms, no cancellation here (0.49 of 0.58 in magnitude):
-    # 2 deg eps of the magnitude each, 1e-14 (45 eps) covers the 7th degree
-    assert spring.energy(0.7) == pytest.approx(0.49 - 0.5 * 0.7**3 / 3 + 0.75 * 0.7**4 - 0.25 * 0.7**6, rel=1e-14)
+    # the integrated law by Horner (degree 6: 12 half-ulps of the terms' magnitude sum |e_n s^n|, Higham eq.
+    # 5.3, and polyint's -0.5 / 3 one more) against its terms written out (each power within an ulp, a
+    # product or quotient, three sums: 6 half-ulps, and the literal 0.49 against 0.7^2: 3): 22 half-ulps, 11
+    # eps of that magnitude (0.76, of a value 0.58); a wrong integration constant or coefficient is off by 0.1
+    energy_magnitude = polynomial_magnitude(np.polynomial.polynomial.polyint([0.0, 2.0, -0.5, 3.0, 0.0, -1.5])[1:], 0.7)
+    assert spring.energy(0.7) == pytest.approx(0.49 - 0.5 * 0.7**3 / 3 + 0.75 * 0.7**4 - 0.25 * 0.7**6,
+                                               rel=0, abs=11 * EPS * energy_magnitude)
 
 
 def test_terms_one_by_one_or_as_a_list_not_both():
@@ -115,9 +120,9 @@ def test_describing_function_against_numerical_harmonic_balance(coefficients):
         assert polynomial_mean_force(A, coefficients) == pytest.approx(a0, rel=0, abs=tol * np.mean(magnitude))
         # and the library's quadrature of any static law gives the same
         assert equivalent_stiffness(spring, A) == pytest.approx(b1 / A, rel=0, abs=stiffness_tol)
-    # the cubic's textbook form k1 + 3/4 k3 A^2: a few roundings of either side, no cancellation; 1e-15 is
-    # 4.5 eps
-    assert polynomial_stiffness(0.5, [1.0, 0.0, 0.4]) == pytest.approx(1.0 + 0.75 * 0.4 * 0.25, rel=1e-15)
+    # the cubic's textbook form k1 + 3/4 k3 A^2: the library's k3 A^2 2 binom(4, 2) / 2^4 and 0.75 k3 A^2 here
+    # are both 3 k3 rounded once up to exact scalings by powers of 2 (A = 1/2), then the same sum: exact
+    assert polynomial_stiffness(0.5, [1.0, 0.0, 0.4]) == 1.0 + 0.75 * 0.4 * 0.25
 
 
 def polynomial_magnitude(coefficients, s):

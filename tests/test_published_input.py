@@ -49,11 +49,11 @@ def test_units_nowhere_is_still_refused(tmp_path):
 def test_angles_with_their_unit_in_the_api():
     # as in a case file: half_width = "0.2deg" on a rotation
     gap = FreeplaySpring("gap", stiffness=100.0, half_width="0.2deg", offset="-0.1deg", quantity="rotation")
-    # "0.2deg" is 0.2 pi/180 as np.radians computes it: an ulp apart at most (1e-15 is 4.5 eps)
-    assert gap.half_width == pytest.approx(np.radians(0.2), rel=1e-15)
-    assert gap.offset == pytest.approx(np.radians(-0.1), rel=1e-15)
+    # "0.2deg" is 0.2 times the double pi/180, the one IEEE product np.radians makes: exact
+    assert gap.half_width == np.radians(0.2)
+    assert gap.offset == np.radians(-0.1)
     spring = PiecewiseLinearSpring("pl", breakpoints=["-0.5deg", 0.01], slopes=[1.0, 2.0, 3.0], quantity="rotation")
-    np.testing.assert_allclose(spring.breakpoints, [np.radians(-0.5), 0.01], rtol=1e-15)
+    np.testing.assert_array_equal(spring.breakpoints, [np.radians(-0.5), 0.01])
     # a degree on a displacement is refused by name, as in a case file
     with pytest.raises(ae.ParameterError, match="gap.half_width: unit 'deg' given for a displacement"):
         FreeplaySpring("gap", stiffness=100.0, half_width="0.2deg", quantity="displacement")

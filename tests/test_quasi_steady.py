@@ -23,6 +23,7 @@ from scipy.optimize import brentq
 
 from aeroelastic.casefiles.loader import load_case
 from aeroelastic.flutter.analysis import case_flutter
+from conftest import EPS
 
 # Hodges & Pierce's section (cases.md section 3), nondimensional: b = omega_alpha = rho = 1
 HP = dict(b=1.0, mu=20.0, a=-0.2, x_alpha=0.1, r_alpha2=0.24, omega_h=0.4, omega_alpha=1.0, rho=1.0)
@@ -169,5 +170,6 @@ def test_quasi_steady_and_steady_are_rational_without_lags(tmp_path):
     # Q is the same at every k: the lift slope 2 pi on the chord 2b, no rate terms
     Q = steady.aero.gaf(np.array([0.0, 0.3, 2.0]))
     np.testing.assert_allclose(Q, np.broadcast_to(Q[0], Q.shape), rtol=0, atol=0)
-    # 4 pi b over 2 b: two roundings (1e-14 is 45 eps)
-    assert -Q[0][0, 1].real / (2 * FUNG["b"]) == pytest.approx(2 * np.pi, rel=1e-14)
+    # r s0^T's 4 pi b x 1 (4 pi exact, the product by b one rounding) over 2 b (one more) against 2 pi
+    # (exact of the same pi): 2 half-ulps, 1 eps; a wrong lift slope or chord is off by percents
+    assert -Q[0][0, 1].real / (2 * FUNG["b"]) == pytest.approx(2 * np.pi, rel=EPS, abs=0)

@@ -23,6 +23,7 @@ import aeroelastic as ae
 from aeroelastic.casefiles.loader import load_case
 from aeroelastic.cli import main
 from aeroelastic.components import CoulombFriction, FreeplaySpring, PiecewiseLinearSpring, Preload, TypicalSection
+from conftest import EPS
 
 # The section of every case (SI); a, x_alpha and the damping ratios vary by test.
 B, MU, R_ALPHA2, OMEGA_H, OMEGA_ALPHA, RHO = 0.5, 20.0, 0.25, 5.0, 10.0, 1.225
@@ -85,10 +86,14 @@ def test_section_at_zero_speed_is_the_closed_form_structure(tmp_path):
     assert system.condition.speed == 0.0
     m_h, m_alpha = apparent(-0.2)
     S = M * 0.2 * B + np.pi * RHO * B**3 * 0.2  # static moment plus the apparent coupling -pi rho b^3 a
-    # sums of a structural and an apparent term of the same formulas, no cancellation: a few roundings of
-    # each entry; 1e-12 (4500 eps) is slack
-    np.testing.assert_allclose(system.matrices.M, [[M + m_h, S], [S, I_ALPHA + m_alpha]], rtol=1e-12)
-    np.testing.assert_allclose(system.matrices.K, np.diag([K_H, K_ALPHA]), rtol=1e-12)
+    # the structural terms are the library's own products in its order (mu pi rho b^2, m r_alpha2 b^2, m
+    # omega^2: the same roundings); the apparent ones pi rho b^2 (1, -a b, b^2 (1/8 + a^2)) take at most 6
+    # roundings here and 8 there (A2 = 2 pi [...] times rho b^2 / 2; b = 0.5 makes b's powers exact), plus
+    # one sum of positive terms each side: 16 half-ulps, 8 eps of each entry; a wrong apparent term (1/8 for
+    # 1/8 + a^2, or a b for -a b) is off by 1 % or more. At V = 0 the air adds no stiffness: K is the
+    # structure's, by the same products as here, exactly
+    np.testing.assert_allclose(system.matrices.M, [[M + m_h, S], [S, I_ALPHA + m_alpha]], rtol=8 * EPS)
+    np.testing.assert_array_equal(system.matrices.K, np.diag([K_H, K_ALPHA]))
 
 
 # -- preload ----------------------------------------------------------------------------
@@ -142,11 +147,15 @@ def test_piecewise_linear_entry_has_the_stated_force_law(tmp_path):
     case = write_case(tmp_path, PIECEWISE)
     spring = case.extras["section"].springs["alpha"]
     assert isinstance(spring, PiecewiseLinearSpring) and spring.name == "section.alpha_piecewise_linear"
-    np.testing.assert_allclose(spring.breakpoints, [B1, B2], rtol=1e-15)  # degrees read as radians
-    # at the breakpoints, between and beyond them; the law is linear, so exact to round-off: a slope times
-    # a difference plus a breakpoint force, a few roundings of K |s| (45 eps of each, and of K_ALPHA at 0)
+    # degrees read as radians by np.radians, as B1 and B2 are: the same one product each, exact
+    np.testing.assert_array_equal(spring.breakpoints, [B1, B2])
+    # at the breakpoints, between and beyond them; the law is linear, so exact to round-off: the library's
+    # k_i s + c_i (its intercepts c_i = f(b) - k_i b) and the law's k1 b + k0 (s - b) are each 4 roundings
+    # (two products, a difference, a sum) of terms no larger than k_max (|s| + max |b|), k_max = 3 K_ALPHA:
+    # 8 half-ulps, 4 eps of that; a wrong slope or breakpoint is off by 1e-2 K_ALPHA or more. At s = 0 both
+    # are 0 exactly (the middle segment's intercept is f(0) = 0)
     s = np.array([B1 - 0.01, B1, 0.5 * B1, 0.0, 0.5 * B2, B2, B2 + 0.01])
-    np.testing.assert_allclose(spring.force(s), piecewise_law(s), rtol=1e-13, atol=1e-13 * K_ALPHA)
+    assert np.all(np.abs(spring.force(s) - piecewise_law(s)) <= 4 * EPS * SLOPES.max() * (np.abs(s) + max(-B1, B2)))
 
 
 def test_piecewise_linear_entry_matches_the_hand_built_section(tmp_path):
@@ -254,10 +263,12 @@ def test_freeplay_entry_follows_the_closed_form_dead_band_oscillator(tmp_path):
         """)
     spring = case.extras["section"].springs["alpha"]
     assert isinstance(spring, FreeplaySpring)
-    # the case's stiffness is I omega^2 of the same inputs and "0.5deg" 0.5 pi/180: a few roundings each
-    assert spring.stiffness == pytest.approx(K_ALPHA, rel=1e-14)
+    # the case's stiffness is I omega^2, m = mu pi rho b^2 and I = m r_alpha2 b^2 by the same products in the
+    # same order as K_ALPHA here; half_width_deg = 0.5 is read by np.radians: each the same IEEE operations,
+    # exact
+    assert spring.stiffness == K_ALPHA
     delta, alpha0 = np.radians(0.5), np.radians(2.0)
-    assert spring.half_width == pytest.approx(delta, rel=1e-15)
+    assert spring.half_width == delta
     omega = np.sqrt(K_ALPHA / (I_ALPHA + apparent(0.0)[1]))
     quarter, cross = np.pi / (2 * omega), 2 * delta / (omega * (alpha0 - delta))
     turn = 2 * quarter + cross

@@ -22,9 +22,12 @@ def test_mass_and_stiffness_are_the_textbook_ones():
     _, sec = compiled(x_alpha=0.2, a=-0.3)
     m = 40.0 * np.pi * 0.002378 * 30.0**2
     S, I = m * 0.2 * 30.0, m * 0.6222 * 30.0**2
-    # the same products of the section's parameters: a few roundings of each entry (1e-14 is 45 eps)
-    np.testing.assert_allclose(sec.mass_matrix, [[m, S], [S, I]], rtol=1e-14)
-    np.testing.assert_allclose(np.diag(sec.stiffness_matrix), [m * 0.775, I * 2.41], rtol=1e-14)
+    # the section forms m = mu pi rho b^2, S = m x_alpha b and I = m r_alpha2 b^2 by these products in this
+    # order: the same IEEE operations, exact. Its stiffnesses are m omega^2 of omega = sqrt(0.775): the square
+    # root's rounding doubled by the square, the square's and the product's against one product here: 5
+    # half-ulps, 2.5 eps (a wrong frequency or mass is off by percents)
+    np.testing.assert_array_equal(sec.mass_matrix, [[m, S], [S, I]])
+    np.testing.assert_allclose(np.diag(sec.stiffness_matrix), [m * 0.775, I * 2.41], rtol=2.5 * EPS)
 
 
 def test_in_vacuo_frequencies_are_the_uncoupled_ones_when_x_alpha_is_zero():
@@ -52,9 +55,10 @@ def test_flap_adds_a_coordinate_with_its_inertia_coupling():
     m, b = 40.0 * np.pi * 0.002378 * 900.0, 30.0
     I_b, S_b = m * 0.013 * b**2, m * 0.02 * b
     assert sec.coordinate_names == ["h", "alpha", "beta"]
-    # products and one sum of positive terms of the same parameters: a few roundings (45 eps allowed)
-    assert sec.mass_matrix[1, 2] == pytest.approx(I_b + (0.5 - (-0.5)) * b * S_b, rel=1e-14)
-    assert sec.stiffness_matrix[2, 2] == pytest.approx(I_b * 25.0, rel=1e-14)
+    # the section's I_b = m r_beta2 b^2, S_b = m x_beta b, I_b + (c - a) b S_b and I_b omega_beta^2 (5^2 = 25
+    # exactly) are these operations in this order: exact
+    assert sec.mass_matrix[1, 2] == I_b + (0.5 - (-0.5)) * b * S_b
+    assert sec.stiffness_matrix[2, 2] == I_b * 25.0
 
 
 def test_a_spring_can_be_replaced_by_a_nonlinear_element():
@@ -63,12 +67,14 @@ def test_a_spring_can_be_replaced_by_a_nonlinear_element():
     fp = FreeplaySpring("alpha_freeplay", stiffness=k_alpha, half_width=np.radians(0.2), quantity="rotation")
     system, sec = compiled(springs={"alpha": fp})
     assert sec.springs["alpha"] is fp and system.switching.names == ["sec.alpha_freeplay"]
-    # in its reference mode the freeplay spring is the linear spring: same eigenvalues; the two assemble
-    # bit-identical first-order matrices (measured), so one eigensolver gives the same numbers (measured:
-    # equal) and 1e-12 is slack
+    # in its reference mode the freeplay spring is the linear spring: same eigenvalues. Its stiffness
+    # I_alpha x 2.41 and the section's I_alpha sqrt(2.41)^2 are 3 half-ulps apart, well inside the
+    # nonsymmetric solver's backward error, which eig_atol bounds for each eigenvalue of either matrix (its
+    # factor 8 covers both solves); a wrong stiffness in the reference mode moves the pitch pair by half its
+    # relative error, 1e-3 of it for 0.2 %
     linear, _ = compiled()
     np.testing.assert_allclose(np.sort_complex(system.eigenvalues()), np.sort_complex(linear.eigenvalues()),
-                               rtol=1e-12, atol=1e-12)
+                               rtol=0, atol=eig_atol(linear.state_matrix()[0]))
 
 
 @pytest.mark.parametrize("bad, message", [
