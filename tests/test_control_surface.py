@@ -42,13 +42,16 @@ def test_the_built_in_aileron_spans_the_outer_third_aft_of_75_percent_chord():
     boxes, hinge = panels.control_surface(601, 0.25, (2 / 3, 1.0))
     assert boxes.size == 7 * 2  # 7 of the 21 spanwise strips, 2 of the 8 chordwise boxes
     # the hinge at 75 % of the local chord: leading edge x = -2 + 0.89 eta, chord 5.7 - 3.2 eta (m); the
-    # deck's corners interpolated in a few products and sums of numbers of a few metres, no BLAS: a few eps of
-    # them (1e-13 is 450), and the aileron's mass a sum of its few grid masses (n eps)
+    # deck's corners a1 + eta (a4 - a1) + xi (c1 + eta (c4 - c1)) from its decimals (the differences of the
+    # deck's -2, -1.11, 5.7 and 2.5 against the 0.89 and 3.2 here, eta against the strips' division), at most
+    # 16 roundings of values under 6 m on the two sides: 48 eps m absolute; the span station eta 12.7 one
+    # product each side and eta's division: 2 eps. The aileron's mass is its 14 boxes' area shares of the
+    # 60 kg (2 roundings each) summed (14): 16 half-ulps, 8 eps. A wrong station or fraction is off by cm
     for point, eta in zip(hinge, (2 / 3, 1.0)):
-        assert point[0] == pytest.approx(-2 + 0.89 * eta + 0.75 * (5.7 - 3.2 * eta), rel=1e-13)
-        assert point[1] == pytest.approx(12.7 * eta, rel=1e-13)
+        assert point[0] == pytest.approx(-2 + 0.89 * eta + 0.75 * (5.7 - 3.2 * eta), rel=0, abs=48 * EPS)
+        assert point[1] == pytest.approx(12.7 * eta, rel=2 * EPS, abs=0)
     aileron = case.extras["control_surfaces"]["aileron"]
-    assert aileron.mass == pytest.approx(60.0, rel=1e-13)
+    assert aileron.mass == pytest.approx(60.0, rel=8 * EPS, abs=0)
     # an even surface: its centre of mass lies aft of the hinge by about half its chord (0.7-0.9 m)
     assert 0.3 < aileron.static_moment / aileron.mass < 0.45
 

@@ -9,6 +9,7 @@ from aeroelastic.flutter import pk_method
 from aeroelastic.flutter.model import FrequencyDomainModel
 from aeroelastic.nastran import gaf_table_from_nastran, read_normal_modes
 from aeroelastic.nastran.deck_aero import deck_gaf, read_panels
+from conftest import EPS
 
 K_SUBSET = [0.001, 0.05, 0.1, 0.2, 0.5, 1.0]  # of the deck's MKAERO1 values, around the flutter k ~ 0.1
 
@@ -29,11 +30,12 @@ def test_bah_panels_are_nastrans_boxes(bah_data):
     assert panels.box_ids.size == 200 + 28  # CAERO1 601: 20 x 10 boxes, 901: 7 x 4
     assert panels.box_ids[[0, 199, 200, 227]].tolist() == [601, 800, 901, 928]
     assert panels.symmetry == "symmetric" and panels.refc == 4.0
-    # the wing runs from its root leading edge (x = -2 m) to its root trailing edge, 5.7 m aft (the deck's
-    # decimal corners and chord read and added: an ulp or two of these few metres; 1e-14 is 45 eps)
+    # the wing runs from its root leading edge (x = -2 m) to its root trailing edge, 5.7 m aft: the root
+    # corners are x1 and x1 + 1 x c1 of the deck's decimals, and their difference: two roundings of values
+    # under 5.7 m, 1 eps; the tip's y is y1 + 1 x (y4 - y1): two roundings of 12.7 m, 1 eps
     wing = panels.corners[:200]
-    np.testing.assert_allclose(wing[:, :, 0].max() - wing[:, :, 0].min(), 5.7, rtol=1e-14)
-    np.testing.assert_allclose(wing[:, :, 1].max(), 12.7, rtol=1e-14)
+    np.testing.assert_allclose(wing[:, :, 0].max() - wing[:, :, 0].min(), 5.7, rtol=EPS, atol=0)
+    np.testing.assert_allclose(wing[:, :, 1].max(), 12.7, rtol=EPS, atol=0)
 
 
 def _matched(ours, theirs):

@@ -333,11 +333,19 @@ def test_a_case_file_takes_an_aesurf_as_its_control_surface(tmp_path, monkeypatc
 
     route, ours = load_case("bah-aileron", edit=common), load_case("bah-aileron", edit=as_aesurf)
     a, c = ours.extras["control_surfaces"]["aileron"], route.extras["control_surfaces"]["aileron"]
-    # the same masses on the same boxes, their arms normal to the hinge cos(sweep) times the streamwise ones:
-    # sums of 14 products, a few eps
-    assert a.mass == pytest.approx(c.mass, rel=1e-14)
-    assert a.static_moment == pytest.approx(cos * c.static_moment, rel=1e-13)
-    assert a.hinge_inertia == pytest.approx(cos**2 * c.hinge_inertia, rel=1e-13)
+    # the same masses on the same boxes, their arms normal to the hinge cos(sweep) times the streamwise ones.
+    # Each route shares the surface's mass among its 14 boxes by area (2 roundings each) and sums them (14):
+    # 16 half-ulps of the mass each, 16 eps between them. Each forms a box's arm from its centroid less a
+    # hinge point and a projection on a unit vector: 6 half-ulps of the coordinates' size R (13 m, while the
+    # arms are under 2 m), 12 u R between the routes; then the static moment m . d and inertia m . d^2 sum
+    # 14 positive terms (15 half-ulps each side), and cos = axis[1] here carries 4 more (8 as cos^2): a wrong
+    # arm or projection is off by percents
+    R = np.linalg.norm(outboard) + 5.7
+    assert a.mass == pytest.approx(c.mass, rel=16 * EPS, abs=0)
+    S_atol = 6 * EPS * R * a.mass + (15 + 2) * EPS * a.static_moment
+    assert a.static_moment == pytest.approx(cos * c.static_moment, rel=0, abs=S_atol)
+    I_atol = 2 * 6 * EPS * R * a.static_moment + (15 + 4) * EPS * a.hinge_inertia
+    assert a.hinge_inertia == pytest.approx(cos**2 * c.hinge_inertia, rel=0, abs=I_atol)
     quiet = dict(progress=lambda text: None)
     speeds = [case_flutter(case, "pk", **quiet).flutter_speed for case in (route, ours)]
     # one model in two scalings of the aileron's coordinate: p-k finds one speed, to its iteration's tolerance

@@ -1,9 +1,11 @@
 import numpy as np
 import pytest
+from scipy.interpolate import CubicSpline
 
 from aeroelastic.aero.gaf import GafTable
 from aeroelastic.aero.section import section_gaf
 from aeroelastic.errors import FileFormatError, ParameterError
+from conftest import EPS
 
 ALL = ("h", "alpha", "beta")
 B = 0.127
@@ -12,6 +14,13 @@ K_LOG = np.r_[0.0, np.geomspace(1e-3, 3.0, 30)]
 
 def flapped(k):
     return section_gaf(k, b=B, a=-0.5, c=0.5, coordinates=ALL)
+
+
+def spline_lebesgue(k):
+    """sum_i |w_i(k)|, w_i the weights by which the not-a-knot cubic spline through K_LOG gives its value at
+    k from the data: the scale (with max |data|) of the round-off of its coefficients' banded solve and of
+    their evaluation, each a few eps."""
+    return np.abs(CubicSpline(K_LOG, np.eye(K_LOG.size))(k)).sum()
 
 
 @pytest.fixture
@@ -45,8 +54,13 @@ def test_arrays_are_read_only(table):
 
 
 def test_interpolation_at_grid_points_is_exact(table):
-    # at a node the interpolant returns the node's value through a few products and sums (a few eps), no BLAS
-    np.testing.assert_allclose(table.at(K_LOG), flapped(K_LOG), rtol=1e-13, atol=1e-15)
+    # at a knot the spline returns the constant term of the piece that starts there, the datum itself:
+    # exact; at the last knot it sums the last piece's cubic (Horner: 6 roundings) whose coefficients come
+    # from the banded solve (a few roundings): 10 eps of the spline's scale there (Lebesgue sum times max |Q|)
+    np.testing.assert_array_equal(table.at(K_LOG[:-1]), flapped(K_LOG[:-1]))
+    last = flapped(K_LOG[-1])
+    scale = spline_lebesgue(0.5 * (K_LOG[-2] + K_LOG[-1])) * np.abs(flapped(K_LOG[-2:])).max()
+    assert np.abs(table.at(K_LOG[-1]) - last).max() <= 10 * EPS * scale
 
 
 def test_interpolation_off_grid_reproduces_section_gaf(table):
@@ -75,10 +89,16 @@ def test_mach_interpolation(mach_table):
     assert mach_table.Q.shape == (3, 31, 3, 3)
     np.testing.assert_array_equal(mach_table.mach, [0.0, 0.4, 0.8])
     base = mach_table.at(0.5, mach=0.0)
-    # between two Mach tables a convex combination of them (two products and a sum): a few eps, 1e-13 is 450
-    np.testing.assert_allclose(mach_table.at(0.5, mach=0.2), 1.5 * base, rtol=1e-13)
-    np.testing.assert_allclose(mach_table.at(0.5, mach=0.6), 3.5 * base, rtol=1e-13)
-    np.testing.assert_allclose(mach_table.at(0.5, mach=0.8), 5 * base, rtol=1e-13)
+    # between two Mach tables a convex combination of them. At Mach 0.2 the weight is 0.2 / 0.4 = 1/2 and
+    # the tables y and 2 y, whose splines are exactly in ratio 2 (a power of 2 commutes with every rounding):
+    # one sum against one product, 1 eps. At 0.6 and 0.8 the table 5 y is rounded (half an ulp of 5 |y|) and
+    # splined by its own solve and evaluation (10 half-ulps of 5 |y| times the Lebesgue sum L), the weight
+    # (0.6 - 0.4) / (0.8 - 0.4) carries 10 half-ulps over the tables' difference (3 |y|), and the products and
+    # sums 14 more: at most 65 half-ulps of L max |Q|, 33 eps (a wrong weight is off by percents)
+    np.testing.assert_allclose(mach_table.at(0.5, mach=0.2), 1.5 * base, rtol=EPS, atol=0)
+    scale = spline_lebesgue(0.5) * np.abs(base).max()
+    assert np.abs(mach_table.at(0.5, mach=0.6) - 3.5 * base).max() <= 33 * EPS * scale
+    assert np.abs(mach_table.at(0.5, mach=0.8) - 5 * base).max() <= 33 * EPS * scale
     with pytest.raises(ValueError, match=r"3 Mach numbers \[0\.0, 0\.4, 0\.8\]: pass mach="):
         mach_table.at(0.5)
     match = r"mach = 0\.9 is outside the tabulated Mach range \[0\.0, 0\.8\]"
@@ -91,7 +111,9 @@ def test_at_mach(mach_table):
     assert single.mach == 0.4
     assert single.Q.shape == (31, 3, 3)
     np.testing.assert_array_equal(single.Q, 2 * flapped(K_LOG))
-    np.testing.assert_allclose(mach_table.at_mach(0.6).Q, 3.5 * flapped(K_LOG), rtol=1e-13)
+    # the data themselves, no spline: the weight's 10 half-ulps over the tables' difference 3 |y|, 5 y's
+    # rounding, the two products, the sum and 3.5 y here: 32 half-ulps of |y|, 16 eps
+    np.testing.assert_allclose(mach_table.at_mach(0.6).Q, 3.5 * flapped(K_LOG), rtol=16 * EPS, atol=0)
     np.testing.assert_array_equal(single.at(0.3, mach=0.4), single.at(0.3))
     with pytest.raises(ValueError, match="outside the tabulated Mach range"):
         single.at(0.3, mach=0.5)

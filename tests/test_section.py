@@ -6,6 +6,7 @@ from scipy.special import exp1
 from aeroelastic.aero.section import section_gaf, section_matrices
 from aeroelastic.aero.theodorsen import rt_jones, theodorsen
 from aeroelastic.errors import ParameterError
+from conftest import EPS
 
 ALL = ("h", "alpha", "beta")
 
@@ -32,6 +33,17 @@ def theodorsen_lift_moment(k, *, rho, V, b, a, h0, alpha0):
     return L, M
 
 
+def theodorsen_load_magnitudes(k, *, rho, V, b, a, h0, alpha0):
+    """The sums of the magnitudes of the terms theodorsen_lift_moment adds: the scale of its round-off."""
+    omega, C = k * V / b, abs(theodorsen(k))
+    hd, hdd, ad, add = omega * abs(h0), omega**2 * abs(h0), omega * abs(alpha0), omega**2 * abs(alpha0)
+    wake = hd + V * abs(alpha0) + b * abs(0.5 - a) * ad
+    L = np.pi * rho * b**2 * (hdd + V * ad + b * abs(a) * add) + 2 * np.pi * rho * V * b * C * wake
+    M = (np.pi * rho * b**2 * (b * abs(a) * hdd + V * b * abs(0.5 - a) * ad + b**2 * (1 / 8 + a**2) * add)
+         + 2 * np.pi * rho * V * b**2 * abs(a + 0.5) * C * wake)
+    return np.array([L, M])
+
+
 @pytest.mark.parametrize("a", [-0.5, 0.0, 0.3])
 @pytest.mark.parametrize("k", [0.0, 0.05, 0.3, 1.0, 4.0])
 def test_plunge_pitch_against_hand_formulas(a, k):
@@ -41,9 +53,12 @@ def test_plunge_pitch_against_hand_formulas(a, k):
     for x in ([1.0, 0.0], [0.0, 1.0], [0.02, -0.03]):
         L, M = theodorsen_lift_moment(k, rho=rho, V=V, b=b, a=a, h0=x[0], alpha0=x[1])
         F = q * Q @ np.array(x)
-        # the same terms with the same C(k) grouped otherwise: ~15 roundings of each, relative to the terms'
-        # magnitudes, which the moment may cancel to a fraction of the lift (hence the atol on |L|)
-        np.testing.assert_allclose(F, [-L, M], rtol=1e-13, atol=1e-12 * abs(L))
+        # the same terms with the same C(k) grouped otherwise: at most 15 roundings each side (products of up
+        # to 7 factors, complex products, 5 sums, the GAF's q and x), each of the terms' magnitudes, which the
+        # moment may cancel to a fraction of them: 30 half-ulps, 15 eps of those magnitudes; a wrong sign or
+        # factor of one term is off by that term
+        scale = theodorsen_load_magnitudes(k, rho=rho, V=V, b=b, a=a, h0=x[0], alpha0=x[1])
+        assert np.all(np.abs(F - [-L, M]) <= 15 * EPS * scale)
 
 
 def test_quasi_steady_limit():
@@ -75,12 +90,19 @@ def test_steady_flap_lift_and_moment(c):
     Q0 = section_gaf(0.0, b=b, a=-0.5, c=c, coordinates=ALL).real
     theta_h = np.arccos(-c)
     cl_beta = -Q0[0, 2] / (2 * b)
-    # closed forms of a few libm calls each (<= 1 ulp), no cancellation for these hinges: within a few
-    # eps (measured <= 1 ulp); atol=0, or np.isclose's default atol of 1e-8 would be the tolerance
-    assert np.isclose(cl_beta, 2 * (np.pi - theta_h + np.sin(theta_h)), rtol=1e-14, atol=0)
-    assert np.isclose(cl_beta, 2 * (np.sqrt(1 - c**2) + np.arccos(c)), rtol=1e-14, atol=0)
+    # the library's C_L_beta is -(-4 pi b)(T10 / pi) / (2 b), T10 = sqrt(1 - c^2) + arccos(c) formed as the
+    # second line writes it: 4 roundings apart from it (4 pi b, T10 / pi, the product, the quotient), 2 eps.
+    # Against the Glauert form: arccos(-c), arccos(c) and sin, each within 4 ulp (numpy's SIMD paths
+    # included) of values below pi, whose ulp is 2 eps: 24 eps, and the sums and products (8 half-ulps of
+    # values up to 2 pi): 32 eps absolute
+    assert np.isclose(cl_beta, 2 * (np.pi - theta_h + np.sin(theta_h)), rtol=0, atol=32 * EPS)
+    assert np.isclose(cl_beta, 2 * (np.sqrt(1 - c**2) + np.arccos(c)), rtol=2 * EPS, atol=0)
     cm_beta = Q0[1, 2] / (2 * b) ** 2
-    assert np.isclose(cm_beta, -0.5 * np.sin(theta_h) * (1 - np.cos(theta_h)), rtol=1e-13, atol=0)
+    # the library's -2 (T4 + T10) b^2 / (2 b)^2 (the pitch's r is 0 at a = -1/2): T4 + T10 = sqrt(1 - c^2)
+    # (1 + c) with the same arccos added and taken off, 6 roundings of terms below pi (ulp 2 eps): 12 eps;
+    # the Glauert form's theta_h (4 ulp of ~2, 8 eps) carried by sin and cos (slopes <= 1) and their own 4 ulp
+    # (2 eps each) and the three products and difference, halved: 12 eps; 24 eps absolute
+    assert np.isclose(cm_beta, -0.5 * np.sin(theta_h) * (1 - np.cos(theta_h)), rtol=0, atol=24 * EPS)
 
 
 def test_split_reproduces_gaf():
@@ -92,10 +114,12 @@ def test_split_reproduces_gaf():
         for j, kj in enumerate(k):
             p = 1j * kj
             ref = m.A0 + m.A1 * p + m.A2 * p**2 + C[j] * np.outer(m.r, m.s0 + m.s1 * p)
-            # the split's terms summed against the GAF's own assembly: a few roundings of terms of the
-            # entries' size (k <= 3, no cancellation beyond 10x): 1e-12 (4500 eps) is slack, the atol for
-            # the exact zeros of the plunge column
-            np.testing.assert_allclose(Q[j], ref, rtol=1e-12, atol=1e-15)
+            # the split's terms summed against the GAF's own assembly, which multiplies C r first: each side
+            # at most 10 roundings (two complex products of ~3 each, the powers of p, three sums) of the terms'
+            # magnitudes; the exact zeros of the plunge column are zero on both sides
+            magnitude = (np.abs(m.A0) + np.abs(m.A1) * kj + np.abs(m.A2) * kj**2
+                         + abs(C[j]) * np.outer(np.abs(m.r), np.abs(m.s0) + np.abs(m.s1) * kj))
+            assert np.all(np.abs(Q[j] - ref) <= 10 * EPS * magnitude)
     for name in ("A0", "A1", "A2", "r", "s0", "s1"):
         assert np.isrealobj(getattr(m, name))
 
@@ -116,9 +140,10 @@ def test_plunge_pitch_split_as_documented():
 @pytest.mark.parametrize("a, c", [(-0.5, 0.5), (0.3, -0.2), (0.0, 0.9)])
 def test_apparent_mass_symmetric_positive_definite(a, c):
     A2 = section_matrices(0.4, a, c, ALL).A2
-    # symmetric by construction: each pair from the same closed forms (Theodorsen's T terms) in another
-    # order, a few ulps at most (45 eps allowed)
-    np.testing.assert_allclose(A2, A2.T, rtol=1e-14, atol=1e-16)
+    # symmetric by construction: the plunge pairs are one assignment, and the pitch-flap pair is
+    # 2 (T7 + (c - a) T1) b^2 against -4 T13 b^2 with T13 = (-T7 - (c - a) T1) / 2: the same roundings up to
+    # exact negations and powers of 2, so exactly symmetric
+    np.testing.assert_array_equal(A2, A2.T)
     assert np.all(np.linalg.eigvalsh(-A2) > 0)
 
 
@@ -174,8 +199,9 @@ def test_flap_terms_vanish_as_hinge_reaches_trailing_edge():
     sizes = []
     for gap in gaps:
         Q = section_gaf(k, b=b, a=a, c=1 - gap, coordinates=ALL)
-        # the plunge-pitch block does not involve the flap's terms: the same operations (45 eps slack)
-        np.testing.assert_allclose(Q[:, :2, :2], section_gaf(k, b=b, a=a), rtol=1e-14)
+        # the plunge-pitch block does not involve the flap's terms: the same operations on the same
+        # numbers, entry by entry, exact
+        np.testing.assert_array_equal(Q[:, :2, :2], section_gaf(k, b=b, a=a))
         sizes.append(max(np.abs(Q[:, 2, :]).max(), np.abs(Q[:, :, 2]).max()))
     np.testing.assert_allclose(sizes / np.sqrt(gaps), 4 * np.sqrt(2) * 2, rtol=1e-2)
     assert sizes[-1] < 2e-6

@@ -9,6 +9,7 @@ from aeroelastic.structures.beam_rod import BeamRodModel
 from aeroelastic.components import BeamRodStructure
 from aeroelastic.errors import ParameterError
 from aeroelastic.flutter import FrequencyDomainModel, pk_method
+from conftest import EPS
 
 GOLAND = dict(semispan=6.096, root_chord=1.8288, elastic_axis=0.33, mass_axis=0.43, mass=35.71, inertia=8.64,
               EI=9.77e6, GJ=0.99e6)
@@ -27,16 +28,45 @@ class RigidSection:
         return np.stack([-np.ones_like(x), -(x - self.x_ea)]), np.stack([np.zeros_like(x), -np.ones_like(x)])
 
 
+
+def strip_magnitude(shapes, beam, k, strips, b_ref=0.5 * 1.8288):
+    """The sum of the magnitudes dy_j |T_j|^T |Q_j| |T_j| of the terms of each entry of strip_gaf's sum
+    sum_j dy_j T_j^T Q_j T_j (the rigid section's T_j = [[1, x_j - x_ea], [0, 1]] about the midchord x_j): the
+    scale of its round-off. Summed by the library or by a test in another order, the n terms (n half-ulps)
+    and each term's 3-factor products, 4-term sums, dy_j and section evaluation (at most 16) give on both
+    sides 2 (n + 16) half-ulps of it: (n + 16) eps (Higham, 2002, section 3.1)."""
+    eta, weight = np.polynomial.legendre.leggauss(strips)
+    y = 0.5 * beam.semispan * (eta + 1.0)
+    b = 0.5 * np.asarray(beam.chord(y), dtype=float)
+    arm = np.abs(np.asarray(beam.leading_edge(y), dtype=float) + b - shapes.x_ea)
+    magnitude = 0.0
+    for j in range(strips):
+        T = np.array([[1.0, arm[j]], [0.0, 1.0]])
+        Qs = np.abs(section_gaf(np.asarray(k) * b[j] / b_ref, b=b[j], a=0.0))
+        magnitude = magnitude + 0.5 * beam.semispan * weight[j] * np.einsum("am,kab,bn->kmn", T, Qs, T)
+    return magnitude
+
+
+def secant_cos_rtol(beam, sweep):
+    """Relative round-off of cos(Lambda_c/4) as strip_gaf finds it, arctan of a secant of the quarter-chord
+    line over 2 step = 2e-3 of the span: each end's x (at most 3 roundings of the planform's largest |x|, X)
+    over dx = 2 step tan(Lambda), each end's y (2 roundings of values up to the semispan) over 2 step, and
+    arctan's and cos' own 4 ulp; cos(arctan t) moves by sin^2(Lambda) times t's relative error."""
+    step = 1e-3 * beam.semispan
+    X = max(abs(float(beam.leading_edge(s))) + float(beam.chord(s)) for s in (0.0, beam.semispan))
+    t_rtol = (6 * X / (2 * step * np.tan(sweep)) + 4 * beam.semispan / (2 * step)) * EPS / 2
+    return np.sin(sweep) ** 2 * t_rtol + 4 * EPS
+
 def test_rigid_motion_of_a_rectangular_wing_is_span_times_the_section():
     beam = BeamRodModel(**GOLAND, elements=2)
     k = np.array([0.0, 0.05, 0.3, 1.0])
     table = strip_gaf(RigidSection(0.33 * 1.8288), beam, k, strips=4)
     b = 0.5 * 1.8288
     expected = GOLAND["semispan"] * section_gaf(k, b=b, a=(0.33 * 1.8288 - b) / b)
-    # the quadrature integrates a constant exactly: only round-off remains, the sum of 4 strips' loads
-    # (4 eps of their magnitude) and the Gauss weights' own rounding (a few eps): ~10 eps; 1e-12 (4500
-    # eps) of each entry and of the largest is slack for the section's own C(k) evaluated per strip
-    np.testing.assert_allclose(table.Q, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+    # the quadrature integrates a constant exactly: only round-off remains, that of the strips' sum
+    # (strip_magnitude) and of the Gauss weights' sum, within n eps of the span (leggauss normalizes them)
+    magnitude = strip_magnitude(RigidSection(0.33 * 1.8288), beam, k, 4)
+    assert np.all(np.abs(table.Q - expected) <= (4 + 16 + 4) * EPS * magnitude)
     assert table.semichord == b and table.coordinates == ("h", "alpha")
 
 
@@ -49,9 +79,11 @@ def test_tapered_strips_take_their_own_reduced_frequency():
     # test_sweep_correction_is_simple_sweep_theory_on_a_yawed_strip checks on its own
     table = strip_gaf(shapes, beam, [0.0, 0.4], strips=12, sweep_correction=False)
     area = 0.5 * (1.8288 + 0.9) * GOLAND["semispan"]
-    # lift = -F_h, Q_h,alpha: 12 Gauss strips integrate the linear chord exactly, so round-off only (12 eps
-    # of the sum, no cancellation); 1e-12 is slack
-    assert -table.Q[0, 0, 1].real == pytest.approx(2 * np.pi * area, rel=1e-12)
+    # lift = -F_h, Q_h,alpha: 12 Gauss strips integrate the linear chord exactly, so round-off only: the
+    # strips' sum (strip_magnitude, no cancellation here) and leggauss' nodes and weights (eigenvalues of the
+    # Jacobi matrix, within n eps: n eps of the integral); a wrong chord or lift slope is off by percents
+    atol = (12 + 16 + 12) * EPS * strip_magnitude(shapes, beam, [0.0], 12)[0, 0, 1]
+    assert -table.Q[0, 0, 1].real == pytest.approx(2 * np.pi * area, rel=0, abs=atol)
     y = (np.arange(4000) + 0.5) / 4000 * GOLAND["semispan"]
     b = 0.5 * beam.chord(y)
     a = -(beam.leading_edge(y) + b) / b  # the pitch axis x = 0 aft of each strip's midchord
@@ -172,12 +204,14 @@ def test_sweep_correction_is_simple_sweep_theory_on_a_yawed_strip():
     for yj, wj in zip(y, weight):
         a = (x_axis - beam.leading_edge(yj) - b) / b   # the pitch axis aft of this strip's midchord
         expected += wj * np.cos(np.radians(sweep)) * section_gaf(k, b=b, a=a)
-    # the library's sum over the same 8 Gauss strips in its own order: 8 eps of the terms' magnitude, which
-    # the pitch arm's sign change along the span keeps within ~10 |Q|; 1e-12 (4500 eps) is slack, and the
-    # cosine of the sweep is a factor on every strip: one rounding
-    np.testing.assert_allclose(table.Q, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+    # the library's sum over the same 8 Gauss strips in its own order (strip_magnitude), and its cosine of
+    # the sweep from the quarter-chord secant on every strip (secant_cos_rtol of each term) against the exact
+    # angle's here; a wrong sweep factor is off by percents
+    magnitude = strip_magnitude(shapes, beam, k, 8)
+    atol = ((8 + 16) * EPS + secant_cos_rtol(beam, np.radians(sweep))) * magnitude
+    assert np.all(np.abs(table.Q - expected) <= atol)
     unswept = strip_gaf(shapes, beam, k, strips=8, sweep_correction=False)
-    np.testing.assert_allclose(table.Q, np.cos(np.radians(sweep)) * unswept.Q, rtol=1e-12)
+    assert np.all(np.abs(table.Q - np.cos(np.radians(sweep)) * unswept.Q) <= atol)
 
 
 def test_swept_strip_theory_against_the_doublet_lattice():
@@ -212,7 +246,8 @@ def test_a_tapered_swept_wing_takes_the_cosine_of_its_quarter_chord_sweep():
     # with taper the quarter-chord line is not parallel to the leading edge or the elastic axis: by hand,
     # x_c/4(y) = x_ea c_r + y tan(Lambda_ea) + (1/4 - x_ea) c(y), so tan(Lambda_c/4) = tan(Lambda_ea) +
     # (1/4 - x_ea) (c_t - c_r) / semispan (Lambda_c/4 = 30.5 deg here, the leading edge's 31.9 deg). The
-    # correction's angle is a secant over 1e-3 of the span of a straight line: rel 1e-13, so rtol 1e-12
+    # correction's angle is a secant over 1e-3 of the span of a straight line: its round-off secant_cos_rtol,
+    # the test's tan, arctan and cos 4 ulp each, on every strip's term (strip_magnitude), and the two sums
     sweep, tip = 30.0, 1.0
     beam = BeamRodModel(**dict(GOLAND, sweep_deg=sweep, tip_chord=tip), elements=2)
     tan_qc = np.tan(np.radians(sweep)) + (0.25 - GOLAND["elastic_axis"]) * (tip - GOLAND["root_chord"]) \
@@ -222,4 +257,6 @@ def test_a_tapered_swept_wing_takes_the_cosine_of_its_quarter_chord_sweep():
     shapes = RigidSection(0.33 * 1.8288)
     corrected = strip_gaf(shapes, beam, k, strips=8)
     plain = strip_gaf(shapes, beam, k, strips=8, sweep_correction=False)
-    np.testing.assert_allclose(corrected.Q, np.cos(np.arctan(tan_qc)) * plain.Q, rtol=1e-12)
+    magnitude = strip_magnitude(shapes, beam, k, 8)
+    atol = ((8 + 16 + 12) * EPS + secant_cos_rtol(beam, np.arctan(tan_qc))) * magnitude
+    assert np.all(np.abs(corrected.Q - np.cos(np.arctan(tan_qc)) * plain.Q) <= atol)
