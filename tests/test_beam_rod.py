@@ -90,9 +90,13 @@ def test_modes_are_mass_normalized_and_the_component_contributes_them():
 def test_property_tables_interpolate_and_scale():
     base = BeamRodModel(**GOLAND, elements=12)
     as_table = BeamRodModel(**dict(GOLAND, EI={"eta": [0.0, 0.4, 1.0], "value": [9.77e6] * 3}), elements=12)
-    # a constant table interpolates to its value exactly: the same matrices to the bit (measured), the same
-    # LAPACK call on them, the same frequencies; 1e-13 (450 eps) leaves room for an ulp of the interpolation
-    np.testing.assert_allclose(as_table.normal_modes(4)[0], base.normal_modes(4)[0], rtol=1e-13)
+    # a constant table interpolates to its value exactly (a zero slope), so the same matrices meet the
+    # same dense solver: each run's omega^2 within the symmetric pencil's bound (conftest.eigh_rtol),
+    # halved by the square root, which rounds once more; a table read wrongly moves them by percents
+    free = base.free
+    K, M = base.K_full[np.ix_(free, free)], base.M_full[np.ix_(free, free)]
+    omega = base.normal_modes(4)[0]
+    assert np.all(np.abs(as_table.normal_modes(4)[0] - omega) <= (eigh_rtol(K, M, omega**2) + EPS) * omega)
     # mass and inertia doubled along a table: every frequency falls by sqrt(2) (the mode shapes stay)
     heavy = dict(GOLAND, mass={"eta": [0.0, 1.0], "value": [2 * 35.71] * 2},
                  inertia={"eta": [0.0, 0.5, 1.0], "value": [2 * 8.64] * 3})
@@ -112,8 +116,8 @@ def test_a_swept_beam_vibrates_as_the_straight_one_of_its_length():
     swept = BeamRodModel(**dict(GOLAND, root_chord=GOLAND["root_chord"] / np.cos(np.radians(sweep))),
                          sweep_deg=sweep, elements=10)
     straight = BeamRodModel(**dict(GOLAND, semispan=swept.length), elements=10)
-    # one cosine and one quotient on each side (libm's cos within an ulp): a few eps; 1e-14 is 45
-    assert swept.length == pytest.approx(GOLAND["semispan"] / np.cos(np.radians(sweep)), rel=1e-14)
+    # the beam's length is semispan / np.cos(np.radians(sweep_deg)), this expression: exact
+    assert swept.length == GOLAND["semispan"] / np.cos(np.radians(sweep))
     omega = straight.normal_modes(5)[0]
     # two assemblies of one pencil, each solved to the dense solver's round-off bound (conftest.eigh_rtol,
     # on the eigenvalue omega^2; half of it on omega): the first bending mode's bound is 7.5e-10, and
@@ -259,12 +263,13 @@ def test_inertially_coupled_and_coupled_normal_modes_agree_within_the_truncation
 
 def test_the_mass_offset_is_projected_onto_the_normal_of_the_swept_axis():
     # d = (x_m - x_ea) c cos(sweep): the streamwise chord fractions' distance, measured perpendicular to the
-    # swept elastic axis (a few products: rel 1e-14)
+    # swept elastic axis. The same difference and cosine on both sides; the chord c_r + (c_t - c_r) y / s at
+    # y = eta s rounds 4 times there (eta s / s included) and 2 here, and two products each: 8 half-ulps, 4 eps
     sweep, eta = 30.0, np.array([0.0, 0.5, 1.0])
     beam = BeamRodModel(**GOLAND, sweep_deg=sweep, tip_chord=1.2, elements=4)
     chord = GOLAND["root_chord"] + (1.2 - GOLAND["root_chord"]) * eta
     expected = (GOLAND["mass_axis"] - GOLAND["elastic_axis"]) * chord * np.cos(np.radians(sweep))
-    np.testing.assert_allclose(beam.section(eta)[2], expected, rtol=1e-14)
+    np.testing.assert_allclose(beam.section(eta)[2], expected, rtol=4 * EPS, atol=0)
 
 
 @pytest.mark.parametrize("spindle_sweep", [25.0, -40.0])

@@ -12,6 +12,7 @@ from aeroelastic.components import ExudynActuator, LinearDamper, LinearSpring, M
 from aeroelastic.components.exudyn_actuator import crank_rod_mechanism
 from aeroelastic.errors import FileFormatError, ModelError, ParameterError
 from aeroelastic.flutter.analysis import case_flutter
+from conftest import EPS, form_atol
 
 GEOMETRY = dict(crank_radius=0.1, actuator_length=0.5, rod_stiffness=2e8, rod_damping=1e5, crank_inertia=3.0,
                 rod_mass=4.0, cylinder_mass=6.0)
@@ -31,6 +32,26 @@ def closed_form(crank_radius, actuator_length, rod_stiffness, transmission_angle
     return rod_stiffness * stretch**2, rod_damping * stretch**2, inertia
 
 
+def projection_rtol(gamma):
+    """Relative round-off bound of a linearized coefficient X / s^2 (X = N^T A N, s = N's entry on the crank
+    rotation) of the mechanism's matrix A (K or M): the null space N of the 9 x 8 constraint Jacobian J from a
+    backward-stable factorization is off by an angle theta <= n eps cond(J) (Golub and Van Loan, 4th ed.,
+    2013, section 8.6.1; n = 9), which moves X / s^2 by 2 theta (||A||_2 / X + 1 / |s|) at most; the form
+    N^T A N rounds by 2 n eps |N|^T |A| |N| (conftest.form_atol). Returns (for K, for M)."""
+    from exudyn.solver import ComputeLinearizedSystem
+
+    _, mbs, coordinate = crank_rod_mechanism(**GEOMETRY, transmission_angle_deg=gamma)
+    M, K, _, J, N = ComputeLinearizedSystem(mbs, projectIntoConstraintNullspace=False, returnConstraintJacobian=True,
+                                            returnConstraintNullspace=True)
+    N, J = np.atleast_2d(np.asarray(N, dtype=float)), np.asarray(J, dtype=float)
+    theta, s = N.shape[1] * EPS * np.linalg.cond(J), abs(N[0, coordinate])
+    bounds = []
+    for A in (np.asarray(K, dtype=float), np.asarray(M, dtype=float)):
+        X = (N @ A @ N.T).item()
+        bounds.append(2 * theta * (np.linalg.norm(A, 2) / X + 1 / s) + form_atol(N.T, A, N.T).item() / X)
+    return bounds
+
+
 @pytest.mark.parametrize("gamma", [90.0, 70.0, 125.0])
 def test_linearized_mechanism_is_the_closed_form(gamma):
     actuator = ExudynActuator("actuator", **GEOMETRY, transmission_angle_deg=gamma)
@@ -39,23 +60,23 @@ def test_linearized_mechanism_is_the_closed_form(gamma):
     assert actuator.stiffness == pytest.approx(k, rel=1e-10)
     assert actuator.damping == pytest.approx(c, rel=1e-10)
     assert actuator.inertia == pytest.approx(inertia, rel=1e-10)
-    # the projection N^T K N of 9 coordinates rounds by 18 eps of |N|^T |K| |N|, which is the projected
-    # stiffness over sin^2(gamma) (<= 1.5 here), and the null space N comes from a factorization of the 8 x 9
-    # constraint Jacobian of these well-shaped joints: a few 1e-14 (measured up to 2.0e-14 at 125 deg and
-    # 4.6e-15 at 90 deg across the Haswell, Sandybridge, Prescott and SkylakeX kernels), under 1e-12
+    # the null-space projection to its round-off (projection_rtol: the null space's angle, cond(J) = 11, on
+    # the rod's stiffness 100 times the projected one, 4e-12; measured up to 2.0e-14 at 125 deg and 4.6e-15
+    # at 90 deg across the Haswell, Sandybridge, Prescott and SkylakeX kernels), and the closed forms' few
+    # roundings (0.1^2, the product and sum: 4 eps); a wrong arm or inertia is off by percents
     if gamma == 90.0:  # the actuator square on the crank: k_rod r^2, and the rod moves with the pin
-        assert actuator.stiffness == pytest.approx(2e8 * 0.1**2, rel=1e-12)
-        assert actuator.inertia == pytest.approx(3.0 + 4.0 * 0.1**2, rel=1e-12)
+        k_rtol, m_rtol = projection_rtol(gamma)
+        assert actuator.stiffness == pytest.approx(2e8 * 0.1**2, rel=k_rtol + 4 * EPS, abs=0)
+        assert actuator.inertia == pytest.approx(3.0 + 4.0 * 0.1**2, rel=m_rtol + 4 * EPS, abs=0)
 
 
 def test_a_users_own_mechanism_is_linearized_the_same_way():
     SC, mbs, coordinate = crank_rod_mechanism(**GEOMETRY, transmission_angle_deg=70.0)
     own = ExudynActuator.from_multibody("own", mbs, coordinate)
     built = ExudynActuator("built", **GEOMETRY, transmission_angle_deg=70.0)
-    # the same mechanism built by the same function and linearized by the same call: equal to the bit
-    # (measured), 1e-12 a margin only
-    assert (own.stiffness, own.damping, own.inertia) == pytest.approx((built.stiffness, built.damping, built.inertia),
-                                                                      rel=1e-12)
+    # the same mechanism built by the same function and linearized by the same call in one process: the same
+    # operations on the same numbers, exact
+    assert (own.stiffness, own.damping, own.inertia) == (built.stiffness, built.damping, built.inertia)
     with pytest.raises(ModelError, match="does not move in the mechanism's degree of freedom"):
         ExudynActuator.from_multibody("own", mbs, coordinate - 2)   # the crank's x: held by its joint
     with pytest.raises(ParameterError, match="transmission_angle_deg = 180.0 must lie strictly between"):

@@ -6,15 +6,29 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from conftest import EPS
+from conftest import EPS, form_atol, solve_rtol
 
 from aeroelastic.errors import FileFormatError, ModelError
 from aeroelastic.nastran import read_real_eigenvalues
 from aeroelastic.nastran.fe_model import read_fe_model
-from aeroelastic.nastran.fe_modes import assemble, normal_modes, read_normal_modes
+from aeroelastic.nastran.fe_modes import _constraint_transform, _spc_set, assemble, normal_modes, read_normal_modes
 
 E, NU = 70.0e9, 0.3
 G = E / (2 * (1 + NU))
+
+
+def generalized_mass_atol(model, shapes, spc=None):
+    """Round-off bound of each generalized mass phi^T M phi of normal_modes' mass-normalized shapes: their
+    eigenvectors are those of the mass-scaled stiffness (orthonormal to n eps, xSYEV), mapped by the free mass
+    matrix's own eigenvectors over the square roots of its eigenvalues, whose backward error n eps ||M|| comes
+    in over the smallest retained mass eigenvalue, on both sides of the form (LAPACK Users' Guide, 3rd ed.,
+    1999, section 4.7); and the form itself, gamma_2n |phi|^T |M| |phi| (conftest.form_atol)."""
+    _, M, _ = assemble(model)
+    T = _constraint_transform(model, _spc_set(model, spc))
+    M_f = T.T @ M @ T
+    lam = np.linalg.eigvalsh(0.5 * (M_f + M_f.T))
+    massive = lam[lam > 1e-10 * lam.max()]
+    return M_f.shape[0] * EPS * (2 * lam.max() / massive.min() + 1) + np.diag(form_atol(shapes, M, shapes))
 
 
 def _deck(tmp_path, bulk, case="SPC = 1\n", name="deck.bdf"):
@@ -35,9 +49,13 @@ def test_bah_wing_frequencies_and_generalized_matrices_match_nastran(bah_data):
     # the two rigid modes (plunge and pitch, free at the symmetry plane): zero to the round-off of
     # a stiffness of E ~ 7e10 against unit generalized mass
     assert np.all(np.abs(modes.eigenvalues[:2]) < 1e-8 * ref[2])
-    # the dense solver's mass normalization (Nastran prints 1.0): off by a few n eps (n = 32 free DOFs) times
-    # the scaled mass matrix's conditioning (measured up to 8.9e-16 under five BLAS kernels)
-    np.testing.assert_allclose(modes.generalized_mass, table["generalized_mass"], rtol=1e-12)
+    # the dense solver's mass normalization (Nastran prints 1.0, exact in its 7 digits): to the round-off of
+    # the library's eigendecompositions and form (generalized_mass_atol: 2.5e-11 here, with the free mass
+    # matrix's eigenvalues 1.8e3 apart; measured up to 8.9e-16 under five BLAS kernels); unnormalized or
+    # wrongly scaled modes are off by O(1)
+    model = read_fe_model(bah_data / "bah_plane_qhh.bdf")
+    assert np.all(np.abs(modes.generalized_mass - table["generalized_mass"])
+                  <= generalized_mass_atol(model, modes.shapes))
     np.testing.assert_allclose(modes.generalized_stiffness[2:], table["generalized_stiffness"][2:], rtol=2e-6)
 
 
@@ -142,8 +160,12 @@ def test_shear_flexibility_adds_pl_over_kga_to_the_tip_deflection(tmp_path):
     flexibility = np.linalg.inv(K[np.ix_(free, free)])
     # the bar runs along x with v = x cross z = -y: plane 1 is element y = basic -y, I1 = 2e-6
     expected = length**3 / (3 * E * 2.0e-6) + length / (0.8 * G * 1.0e-3)
-    # the inverse of the 6 x 6 tip block, cond 1.1e3: cond eps = 2.4e-13 (measured 0)
-    np.testing.assert_allclose(flexibility[1, 1], expected, rtol=1e-12)
+    # the inverse of the 6 x 6 tip block (cond 1.1e3) to n eps cond of its norm (conftest.solve_rtol), and
+    # the few roundings of each stiffness entry perturb the block relatively, amplified by the same condition:
+    # factor 4 for both and the closed form's roundings; a lost shear term is off by 1e-3 of the deflection
+    block = K[np.ix_(free, free)]
+    atol = solve_rtol(block, factor=4) * np.linalg.norm(flexibility, 2)
+    np.testing.assert_allclose(flexibility[1, 1], expected, rtol=0, atol=atol)
 
 
 def test_offsets_act_as_rigid_links(tmp_path):
@@ -162,10 +184,12 @@ def test_conm2_inertia_about_the_grid_follows_the_parallel_axis_theorem(tmp_path
     mass = model.masses[1]
     r = np.array([0.5, -0.2, 0.3])
     inertia = np.array([[1.0, -0.1, -0.2], [-0.1, 2.0, -0.3], [-0.2, -0.3, 3.0]])
-    # a few products and sums of the offsets (|r| < 1) on either side, no BLAS reduction: an ulp or two of
-    # entries up to 3 (measured 0 or 2.2e-16)
-    np.testing.assert_allclose(mass[:3, :3], 2.0 * np.eye(3), atol=1e-15)
-    np.testing.assert_allclose(mass[3:, 3:], inertia + 2.0 * (r @ r * np.eye(3) - np.outer(r, r)), rtol=1e-14)
+    # the translations' block is m I: exact. The rotations': I + m (r . r I - r r^T) on either side, r . r (3
+    # products, 2 sums), the outer product, the difference, the product by m = 2 (exact) and the sum with I:
+    # at most 8 roundings each side of terms no larger than |I| + m (r . r + |r r^T|): 8 eps of those
+    np.testing.assert_array_equal(mass[:3, :3], 2.0 * np.eye(3))
+    magnitude = np.abs(inertia) + 2.0 * (r @ r * np.eye(3) + np.abs(np.outer(r, r)))
+    assert np.all(np.abs(mass[3:, 3:] - (inertia + 2.0 * (r @ r * np.eye(3) - np.outer(r, r)))) <= 8 * EPS * magnitude)
     # the static moment: a translation a moves the offset mass, a force m a acting at r
     skew = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
     np.testing.assert_allclose(mass[3:, :3], 2.0 * skew, atol=1e-15)
@@ -213,9 +237,11 @@ def test_wtmass_scales_every_mass(tmp_path):
     path, _, _, _ = _cantilever(tmp_path)
     heavy = tmp_path / "heavy.bdf"
     heavy.write_text(path.read_text().replace("BEGIN BULK\n", "BEGIN BULK\nPARAM,WTMASS,0.25\n"))
-    # a factor 1/4 is exact in binary, and the Cholesky factor of M / 4 is the factor of M halved, exactly: the
-    # same operations on scaled numbers, eigenvalues 4 times as large to the bit (measured so)
-    np.testing.assert_allclose(read_normal_modes(heavy).eigenvalues, 4.0 * read_normal_modes(path).eigenvalues, rtol=1e-12)
+    # a factor 1/4 is exact in binary, and every operation of the mass matrix's eigendecomposition, the
+    # scaling by its eigenvalues' square roots and the scaled stiffness' eigendecomposition is homogeneous
+    # (its thresholds relative): the same operations on numbers scaled by powers of 2, eigenvalues 4 times as
+    # large to the bit
+    np.testing.assert_array_equal(read_normal_modes(heavy).eigenvalues, 4.0 * read_normal_modes(path).eigenvalues)
 
 
 def test_bah_rigid_modes_are_pure_plunge_then_pitch(bah_data):
@@ -251,9 +277,11 @@ def test_a_root_restraint_gives_the_free_decks_modes_with_the_constraint_elimina
     # mass-normalized metric (1.0e8 rad^2/s^2, n = 27 modes): 6e-7 rad^2/s^2, 4e-9 of the lowest (156);
     # measured 1.0e-11 relative at the lowest, down to 1e-16 at the highest
     np.testing.assert_allclose(clamped.eigenvalues, by_hand, rtol=0, atol=27 * EPS * free.eigenvalues.max())
-    # the root's six components are eliminated: exactly zero in every mode; unit generalized mass as before
+    # the root's six components are eliminated: exactly zero in every mode; unit generalized mass to the
+    # round-off of its normalization (generalized_mass_atol, 3e-12 here), as before
     assert not clamped.shapes[root : root + 6].any()
-    np.testing.assert_allclose(clamped.generalized_mass, 1.0, rtol=1e-12)
+    bound = generalized_mass_atol(read_fe_model(BAH_WING), clamped.shapes, spc=[(1, "123456")])
+    assert np.all(np.abs(clamped.generalized_mass - 1.0) <= bound)
 
 
 def test_a_case_side_constraint_set_equals_the_same_set_on_spc1_cards(tmp_path):

@@ -204,12 +204,14 @@ def test_rhs_and_linearization_of_the_mode_the_state_is_in():
     # the stop's relative coordinate is s = -x here (flange_a on the body), so
     # its "above" and "below" are x < -delta and x > delta: the rates must
     # still be x'' = -k (x -+ delta)/m outside and 0 inside, exactly
-    # (a product, a sum and a quotient on either side, no BLAS: a few eps, under the 45 of 1e-14)
+    # (the library's -K/M x plus K delta / M, the test's K (x -+ delta) / M: M = 2 makes the quotients exact,
+    # leaving the products, the sum and the difference, at most 6 half-ulps of K |x| / M, 3 eps of it; inside
+    # the band the row and the offset are zero, exactly; the slope -K/M = -400 is exact on both sides)
     system = gap_oscillator()
     for x, force in [(0.05, K * (0.05 - DELTA)), (-0.05, K * (-0.05 + DELTA)), (0.004, 0.0)]:
-        assert system.rhs(0.0, np.array([x, 0.3]))[1] == pytest.approx(-force / M, rel=1e-14, abs=1e-12)
-        np.testing.assert_allclose(system.jacobian(0.0, np.array([x, 0.3])),
-                                   [[0.0, 1.0], [-K / M if force else 0.0, 0.0]], rtol=1e-14)
+        assert system.rhs(0.0, np.array([x, 0.3]))[1] == pytest.approx(-force / M, rel=0, abs=3 * EPS * K * abs(x) / M)
+        np.testing.assert_array_equal(system.jacobian(0.0, np.array([x, 0.3])),
+                                      [[0.0, 1.0], [-K / M if force else 0.0, 0.0]])
     # per mode: engaged, the eigenvalues are +-i omega; in the band a free mass (0, 0)
     engaged = system.eigenvalues(system.mode_key({"stop": "above"}))
     # to the Bauer-Fike bound of the engaged mode's matrix (conftest.eig_atol)

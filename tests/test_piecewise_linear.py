@@ -5,6 +5,7 @@ import pytest
 
 import aeroelastic as ae
 from aeroelastic.components import FreeplaySpring, Mass, PiecewiseLinearSpring
+from conftest import EPS
 
 
 def oscillator(element, m=2.0):
@@ -22,11 +23,16 @@ def test_force_is_continuous_and_has_the_given_slopes():
     assert s.force(0.0) == pytest.approx(0.3)
     for b in s.breakpoints:
         assert s.force(b - 1e-12) == pytest.approx(s.force(b + 1e-12), abs=1e-9)
-    # difference quotients of a linear law inside one segment: the rounding of f and x (a few eps of |f|
-    # and |x|) over their differences, |f| / |df| <= 10 here: ~50 eps; 1e-12 (4500 eps) is slack
+    # difference quotients of a linear law k x + c inside one segment: each f rounds its product and sum
+    # (half an ulp of |k x| and of |f|; the same c in both), the differences and the quotient one each, so
+    # the slope is right to (|k x_1| + |f_1| + |k x_2| + |f_2|) / |df| + 3 half-ulps (a wrong slope is off
+    # by 10 or more)
     for i, (lo, hi) in enumerate([(-1, -0.1), (-0.1, 0.05), (0.05, 0.2), (0.2, 1)]):
         x = np.linspace(lo, hi, 5)[1:-1]
-        np.testing.assert_allclose(np.diff(s.force(x)) / np.diff(x), s.slopes[i], rtol=1e-12)
+        f, k = s.force(x), s.slopes[i]
+        terms = np.abs(k * x) + np.abs(f)
+        rtol = 0.5 * EPS * ((terms[1:] + terms[:-1]) / np.abs(np.diff(f)) + 3)
+        assert np.all(np.abs(np.diff(f) / np.diff(x) - k) <= rtol * abs(k))
 
 
 @pytest.mark.parametrize("solver", ["cvode", "scipy"])
