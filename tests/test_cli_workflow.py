@@ -82,8 +82,6 @@ def test_modes_reads_no_aerodynamics():
     case = load_case("goland-dlm", edit=structure_only)
     assert "gaf" not in case.extras
     # the structure is the same: its natural frequencies equal those of the full case's strip twin. Both
-    # files give the same beam data to the same component, so the same matrices meet the same eigensolver:
-    # equal to the bit (measured under the Haswell, Sandybridge and Prescott kernels); 1e-12 leaves room for
-    # nothing but a reordering of the same data
-    np.testing.assert_allclose(case_modes(case).frequencies_hz, case_modes(load_case("goland")).frequencies_hz,
-                               rtol=1e-12)
+    # files give the same beam data to the same component, so the same matrices meet the same eigensolver
+    # in one process: the same operations on the same numbers, exact
+    np.testing.assert_array_equal(case_modes(case).frequencies_hz, case_modes(load_case("goland")).frequencies_hz)

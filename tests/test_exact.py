@@ -58,11 +58,14 @@ def test_friction_sticks_exactly():
         g.connect(e.flange_b, m.flange)
     sol = g.compile().simulate(3.0, {"m.flange": 0.1}, solver="exact")
     ends = [e.t for e in sol.events if e.after == "stick"]
-    # each end of a half cycle (v = 0) located on the propagator's clock and state: about 100 steps to 1.6 s
-    # (40 a cycle), each rounding the clock by eps/2 of t and the speed by gamma_2 of |v| <= 1 m/s, which
-    # moves the instant by that over the deceleration (>= F/m = 1 m/s^2): 6e-14 s in all, under the 3e-13 s
-    # that rtol 1e-12 asks of the first (measured 3e-15 s)
-    np.testing.assert_allclose(ends, np.arange(1, 6) * np.pi / 10.0, rtol=1e-12)
+    # each end of a half cycle (v = 0) located on the propagator's clock and state: t / h steps (h the
+    # default step, 40 a cycle or span / 200), each rounding the clock by eps/2 of t and the speed by gamma_2
+    # of |v| <= 1 m/s, which moves the instant by that over the deceleration (>= F/m = 1 m/s^2): up to 4e-14 s
+    # at the fifth (measured 3e-15 s); the root's own stop, 2 eps of the step, and k pi / 10 here add 2 eps t.
+    # A switch at the wrong instant is off by a step's fraction
+    t_ref = np.arange(1, 6) * np.pi / 10.0
+    h = min(3.0 / 200.0, 2 * np.pi / (POINTS_PER_CYCLE * 10.0))
+    assert np.all(np.abs(np.array(ends) - t_ref) <= t_ref / h * (t_ref + 2 * 1.0 / 1.0) * EPS / 2 + 2 * EPS * t_ref)
 
 
 def test_time_dependent_loads_are_refused():

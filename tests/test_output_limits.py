@@ -41,7 +41,9 @@ def growing():
         run = system.simulate(t, ref.y[k - 1], t_start=ref.t[k - 1], solver="exact", max_step=STEP)
         return abs(tip.values(system, run.y[-1, :n])[0]) - BOUND
 
-    t_cross = brentq(excess, ref.t[k - 1], ref.t[k], xtol=1e-15, rtol=1e-15)
+    # Brent's method to its finest: 1e-15 s absolutely (1e-14 of the 0.08 s crossing) and brentq's smallest
+    # relative tolerance, 4 eps, so that the reference's own stop is far inside the 1e-12 s compared below
+    t_cross = brentq(excess, ref.t[k - 1], ref.t[k], xtol=1e-15, rtol=4 * EPS)
     slope = abs(c[k] - c[k - 1]) / (ref.t[k] - ref.t[k - 1])   # |d(c . x)/dt| there, about 80 m/s
     return system, tip, limits, t_cross, slope
 

@@ -1,6 +1,8 @@
 """The compiled exact propagator's kernel (aeroelastic.propagate) against closed forms
 and scipy's matrix exponential, on both of its paths (numba and plain numpy)."""
 
+import math
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -106,11 +108,23 @@ def test_both_paths_give_the_same_switch_times():
     y0 = system.initial_state(case.initial)
     (fast, t_fast), (plain, t_plain) = (run_all(system, y0, 600.0, compiled=c) for c in PATHS)
     assert len(t_fast) == len(t_plain) == 435
-    # the same clock (the same additions on both paths) and states a few eps apart a step, whose effect on
-    # a crossing the run's contraction keeps from growing: measured 4e-15 relative on the times and 1.5e-13
-    # of the state under OpenBLAS's Haswell, SkylakeX, Sandybridge, Prescott and Nehalem kernels; 1e-12
-    # (4500 eps) holds the times with a margin of 250, no cheaper bound of that growth over 600 s
-    np.testing.assert_allclose(t_fast, t_plain, rtol=1e-12)
+    # the same clock (the same additions on both paths) and states apart by each step's products, gamma_n
+    # of |Phi| |y| on each path (n eps between them), carried onward by the modes' propagators at most
+    # kappa-fold relatively (kappa the largest condition number of a mode's balanced eigenvectors, 57): after
+    # i steps the pitch is apart by at most i n eps kappa of its size so far, which moves a crossing by that
+    # over the pitch rate there; the roots' stop (2 eps of a step) and the clock (eps of t) add theirs. The
+    # switching points are samples of the record, whose samples are the steps (no output times asked):
+    # up to 2e-10 s at the end, measured 1.4e-13 s under OpenBLAS's Haswell, SkylakeX, Sandybridge, Prescott
+    # and Nehalem kernels; a path that mislocates a switch is off by a fraction of a step (0.18 s)
+    pitch = system.state_index("section.structure.alpha")
+    step = np.searchsorted(plain.t, t_plain)
+    kappa = max(np.linalg.cond(np.linalg.eig(scipy.linalg.matrix_balance(system.state_matrix(key)[0])[0])[1])
+                for key in {inst[0][2] for inst in plain.instants})
+    size = np.maximum.accumulate(np.abs(plain.y[:, pitch]))[step]
+    rate = np.abs(plain.y[step, system.n_coordinates + pitch])
+    n = plain.y.shape[1]
+    atol = step * n * EPS * kappa * size / rate + 2 * EPS * np.diff(plain.t).max() + EPS * t_plain
+    assert np.all(np.abs(t_fast - t_plain) <= atol)
     np.testing.assert_allclose(fast.y[-1], plain.y[-1], rtol=0, atol=1e-10 * np.abs(plain.y[-1]).max())
 
 
@@ -127,11 +141,19 @@ def test_a_bound_touched_between_two_samples_is_found(compiled):
     prop = Propagator(system, bounds, span=5.0, step=0.375 * period, compiled=compiled)
     run = prop.run(0.0, y0, (), 5.0)
     assert run.outcome == "exceeded" and list(run.slots) == [0]
-    # round-off: the root of the guard's series, a few eps of X over the slope X w sqrt(1 - 0.999^2) there
-    # (22 eps of t), and asin's own amplification 1/sqrt(1 - 0.999^2) = 22 of its argument's rounding:
-    # ~50 eps; 1e-12 (4500 eps) is slack (measured 3e-16 relative), and the state at the root is the bound
-    assert run.t[-1] == pytest.approx(np.arcsin(0.999) / w, rel=1e-12)
-    assert run.y[-1][0] == pytest.approx(0.999 * X, rel=1e-12)
+    # round-off: the guard is the Taylor series of x over the step (terms W_k with |x| parts up to
+    # X (w h)^k / k!, summed until below eps: K terms, magnitudes summing to X exp(w h)), which Horner's rule
+    # evaluates to gamma_2K of that (Higham, 2002, eq. 5.3); over the guard's slope X w sqrt(1 - 0.999^2) at
+    # the root this moves the instant by K eps exp(w h) / (w sqrt(1 - 0.999^2)) (9e-13 of t, measured 3e-16);
+    # the Newton stop (2 eps of the step) and the clock add 2 eps h, asin's amplification 1 / sqrt(1 - 0.999^2)
+    # of 0.999's rounding and its own 4 ulp 30 half-ulps of t. The state at the root is the bound, to the same
+    # series' rounding and the guard's slope over the stop. A missed minimum is off by a step
+    h = 0.375 * period
+    K = next(k for k in range(1, 100) if (w * h) ** k / math.factorial(k) < EPS)
+    slope = X * w * math.sqrt(1 - 0.999**2)
+    t_atol = K * EPS * math.exp(w * h) * X / slope + 2 * EPS * h + 15 * EPS * np.arcsin(0.999) / w
+    assert run.t[-1] == pytest.approx(np.arcsin(0.999) / w, rel=0, abs=t_atol)
+    assert run.y[-1][0] == pytest.approx(0.999 * X, rel=0, abs=2 * K * EPS * math.exp(w * h) * X + slope * 2 * EPS * h)
 
 
 @pytest.mark.parametrize("compiled", PATHS)

@@ -87,9 +87,9 @@ def test_dlm_case_takes_the_doublet_lattice_table(tmp_path, monkeypatch):
     case = load_case(write(tmp_path, case_text(aero=aero)))
     wing = case.extras["beam"]
     direct = beam_surface_gaf(wing.planform_modes, wing.beam, [0.0, 0.1, 0.3, 0.6], chordwise=2, spanwise=4, cache=None)
-    # the case asks for this mesh: the same lattice solve of the same inputs on the same machine, the same
-    # numbers (measured: equal); 1e-12 is slack
-    np.testing.assert_allclose(case.extras["gaf"].Q, direct.Q, rtol=1e-12)
+    # the case asks for this mesh: the same lattice solve of the same inputs in one process (its cached table
+    # an npz, which keeps every bit), the same operations on the same numbers: exact
+    np.testing.assert_array_equal(case.extras["gaf"].Q, direct.Q)
     assert case.flight["density"] == 1.225
 
 

@@ -116,7 +116,8 @@ def test_the_wake_of_a_free_section_in_a_case_file(tmp_path):
                                    + np.linalg.norm(A[2 * n:, :n], 2) * np.linalg.norm(x))
     assert np.abs(system.rhs(0.0, developed)[2 * n:]).max() <= residual
     sol = case.simulate(speed=V, initial={"alpha": "1deg", "wake": "developed"}, t_end=1.0)
-    # the run starts from the same rest solve of the same matrices: the same numbers (1e-12 is slack)
-    assert np.allclose(sol.y[0, 2 * n:], developed[2 * n:], rtol=1e-12, atol=0)
+    # the run starts from the same rest solve of the same matrices, the same operations on the same numbers
+    # in one process: exact
+    np.testing.assert_array_equal(sol.y[0, 2 * n:], developed[2 * n:])
     with pytest.raises(ae.ParameterError, match="wake = 'settled': use 'impulsive' or 'developed'"):
         system.initial_state({"wake": "settled"})
