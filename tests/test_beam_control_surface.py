@@ -4,7 +4,7 @@ limits, freeplay homogeneity and the case file's refusals."""
 import numpy as np
 import pytest
 
-from conftest import EPS
+from conftest import EPS, eigh_rtol, form_atol
 
 from aeroelastic.aero.dlm import beam_surface_gaf, surface_mesh
 from aeroelastic.aero.section import section_gaf
@@ -112,19 +112,27 @@ def test_the_mass_matrix_is_the_kinetic_energy_of_the_aileron_and_positive_defin
         structure_only(data)
     case = load_case("goland-aileron", edit=edit)
     block = case.extras["control_surfaces"]["aileron"]
-    assert block.mass == pytest.approx(6.0 + balance[0], rel=1e-14)  # a sum of 96 point masses: 96 eps
+    # a sum of at most 128 positive point masses (96 here), each its share of the mass to a few roundings
+    assert block.mass == pytest.approx(6.0 + balance[0], rel=128 * EPS, abs=0)
     # the aileron's static moment and hinge inertia, of an even plate 0.457 m deep, m c_f / 2 and m c_f^2 / 3,
-    # and of its balance, -m_b a and m_b a^2: sums of some 100 products, 1e-13 bounds their rounding
-    flap_chord = 0.25 * 1.8288
-    assert block.static_moment == pytest.approx(6.0 * flap_chord / 2 - balance[0] * balance[1], rel=1e-13)
-    assert block.hinge_inertia == pytest.approx(6.0 * flap_chord**2 / 3 + balance[0] * balance[1]**2, rel=1e-13)
+    # and of its balance, -m_b a and m_b a^2: sums of at most 128 products m_p a_p (or m_p a_p^2) rounded
+    # to 128 eps of the sum of their magnitudes, each arm a_p = x_p - x_hinge to eps of the chord (1.83 m)
+    flap_chord, chord = 0.25 * 1.8288, 1.8288
+    moment = 6.0 * flap_chord / 2 + balance[0] * balance[1]            # the sum of |m_p a_p|
+    arms = (6.0 + balance[0]) * chord * EPS                             # the arms' rounding, times the masses
+    assert block.static_moment == pytest.approx(6.0 * flap_chord / 2 - balance[0] * balance[1], rel=0,
+                                                abs=128 * EPS * moment + arms)
+    inertia = 6.0 * flap_chord**2 / 3 + balance[0] * balance[1]**2
+    assert block.hinge_inertia == pytest.approx(inertia, rel=128 * EPS, abs=2 * arms * max(flap_chord, balance[1]))
     M = block.contribution(None).M
     rng = np.random.default_rng(7)
     v = rng.normal(size=M.shape[0])
     expected = _independent_energy(case, v[:-1], v[-1], mass=6.0, with_pitch=with_pitch, balance=balance)
-    # two exact quadratures of the same polynomial pieces, summed in different orders over some 100 points:
-    # round-off of 1e3 eps of the energy, bounded here by 1e-12 of it
-    assert 0.5 * v @ M @ v == pytest.approx(expected, rel=1e-12)
+    # two exact quadratures of the same polynomial pieces, summed in different orders: the block's form to
+    # form_atol of its entries; the entries and the independent sum, sums of at most 256 products (96 and 234
+    # points here) of a positive weight and squares, to 256 eps of the energy of |v| on |M|
+    scale = 0.5 * np.abs(v) @ np.abs(M) @ np.abs(v)
+    assert 0.5 * v @ M @ v == pytest.approx(expected, rel=0, abs=0.5 * form_atol(v, M, v) + 2 * 256 * EPS * scale)
     # the whole system's mass (the wing's modes, the pitch, the aileron) is symmetric positive definite
     system = case.compile(speed=0.0, density=0.0)
     total, _, _ = system.second_order()
@@ -182,8 +190,12 @@ def test_a_free_hinge_is_a_rigid_mode_and_a_massless_aileron_leaves_the_wings_mo
                                                                       structure_only(d))))
     wing = load_case("goland-aileron", edit=structure_only).extras["beam"]
     expected = np.sort(np.r_[wing.omega, np.sqrt(3000.0 / 0.5)])
-    # eigenvalues of a 5 x 5 pencil of diagonal blocks: round-off of a few eps of the largest (1e-12 bounds it)
-    np.testing.assert_allclose(massless.omega, expected, rtol=1e-12)
+    # the same frequencies out of a 5 x 5 pencil's eigensolve: omega^2 to eigh_rtol, omega (a square root) to
+    # half of it and an ulp, and sqrt(K / I) to two
+    M, _, K = load_case("goland-aileron", edit=lambda d: (_surface(mass=0.0, inertia=0.5)(d), structure_only(d))
+                        ).compile(speed=0.0, density=0.0).second_order()
+    bound = (0.5 * eigh_rtol(K, M, expected**2) + 2 * EPS) * expected
+    assert np.all(np.abs(massless.omega - expected) <= bound)
 
 
 def test_freeplay_alone_makes_the_limit_cycle_amplitude_proportional_to_the_gap():
@@ -341,9 +353,11 @@ def test_every_command_runs_the_built_in_aileron_case(capsys):
     assert flutter["flutter_speed"] == pytest.approx(statespace, rel=1e-2)
     simulated = run("simulate", "goland-aileron")
     # released at 2 deg, the hinge's spring acts on the 1.5 deg past the band's edge: its moment is largest
-    # there, K (2 - 0.5) deg, to the product's rounding
+    # there, K (2 - 0.5) deg. The angles' conversions (2 roundings each), their difference (1, and the
+    # inputs' eps of 2 deg over 1.5: 1.4), the product by K (1) against 3 for the expected side: 8 eps
     hinge = simulated["outputs"]["hinge_moment"]
-    assert hinge["unit"] == "N m" and hinge["max_abs"] == pytest.approx(3000.0 * np.radians(1.5), rel=1e-12)
+    assert hinge["unit"] == "N m"
+    assert hinge["max_abs"] == pytest.approx(3000.0 * np.radians(1.5), rel=8 * EPS, abs=0)
     assert simulated["outcome"] == "limit_cycle"
     # the bounded-force theorem proves divergence from the outer (spring-on) system's flutter speed, the state
     # space's on the same matrices: two root finders on one crossing (the sweep's crossing_rtol 1e-6)
