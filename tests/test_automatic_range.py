@@ -132,6 +132,11 @@ def test_the_window_is_a_stated_number_of_periods_of_the_lowest_mode():
     bridge = load_case("fung-bridge").compile()
     assert observation_window(bridge) == pytest.approx(PERIODS * 2 * math.pi / 0.88034084,  # the file's omega_h
                                                        rel=_window_rtol(bridge), abs=0)
+    # the same window at any speed: a system at() another condition shares the structure without air
+    # (still_air), so its frequencies are not made again and are those of a system compiled afresh
+    fast = bridge.at(speed=230.0)
+    assert fast.still_air() is bridge.still_air() and fast.at(speed=100.0).still_air() is bridge.still_air()
+    assert observation_window(fast) == observation_window(load_case("fung-bridge").compile().at(speed=230.0))
     # a case without t_end runs over that window
     oscillator.simulate_options.pop("t_end")
     sol = oscillator.simulate(n_output=11)

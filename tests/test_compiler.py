@@ -66,6 +66,19 @@ def test_state_matrix_is_cached_per_mode_and_recomputed_per_condition():
     assert other.state_matrix()[0] is not A1 and other.components is system.components
 
 
+def test_the_guards_of_a_mode_without_a_constraint_are_shared_by_every_flight_condition():
+    # a freeplay's guards read the states alone: the systems at() makes share the matrices (made once), which
+    # are those of the same system compiled afresh at that speed, to the bit
+    from aeroelastic.casefiles.loader import load_case
+
+    base = load_case("fung-bridge-freeplay").compile()
+    G, g0 = base.guard_matrix((0,))
+    fast = base.at(speed=230.0)
+    assert fast.guard_matrix((0,))[0] is G
+    fresh = load_case("fung-bridge-freeplay").compile().at(speed=230.0).guard_matrix((0,))
+    assert np.array_equal(fresh[0], G) and np.array_equal(fresh[1], g0) and fresh[0] is not G
+
+
 def test_name_resolution():
     system = chain_graph().compile()
     assert system.state_index("a.flange") == 0

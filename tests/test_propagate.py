@@ -275,6 +275,28 @@ def test_a_new_system_object_with_the_same_matrices_reuses_the_modes_exponential
     assert len(made) > 6
 
 
+def test_a_small_systems_modes_are_made_with_their_neighbours_and_run_the_same(monkeypatch):
+    # Fig. 2's bridge (6 states) entering its band's inside makes the modes below and above with it, so the
+    # kernel switches into them itself instead of handing the switch back to Python (one segment, not three);
+    # the switches it resolves are those Python resolves, to the bit (the same transition, projection and
+    # guards)
+    from aeroelastic.solvers import exact, propagate
+
+    case = load_case("fung-bridge-freeplay")
+    base = case.compile()
+    segments = []
+    split = exact.ExactBackend.segments
+    monkeypatch.setattr(exact.ExactBackend, "segments",
+                        lambda self, *a, **k: segments.append(1) or split(self, *a, **k))
+    eager = base.at(speed=175.0).simulate(60.0, case.initial, solver="exact")
+    assert len(segments) == 1 and {e.after for e in eager.events} == {"below", "inside", "above"}
+    monkeypatch.setattr(propagate, "NEIGHBOURS_STATES", 0)
+    segments.clear()
+    lazy = base.at(speed=175.0).simulate(60.0, case.initial, solver="exact")
+    assert len(segments) == 3
+    assert np.array_equal(lazy.event_times(), eager.event_times()) and np.array_equal(lazy.y, eager.y)
+
+
 def test_the_sampling_step_read_off_one_series_is_the_step_of_a_series_summed_at_each_halving():
     # the default step is halved while the probe's Taylor terms over it grow past SERIES_GROWTH: read off the
     # sizes of one series (the terms at h / 2^j are those at h times 2^-jk) it must be the step of the series

@@ -67,6 +67,8 @@ class CompiledEquations:
         self._descriptors = {}
         self._time_scales = {}
         self._guard_matrices = {}
+        self._still_air = [None]  # this structure without air, shared with the systems at() makes (still_air)
+        self._free_guards = {}  # guard_matrix of the modes that hold no constraint, shared likewise
 
     # -- structure ----------------------------------------------------------
     @property
@@ -121,8 +123,20 @@ class CompiledEquations:
     def at(self, *, speed=None, density=None):
         """The same system at another flight condition (structure is reused)."""
         cond = self.condition.replace(speed=speed, density=density)
-        return type(self)(self.name, self.components, self._coords, self._layout, self.switching, cond,
-                          self.units)
+        other = type(self)(self.name, self.components, self._coords, self._layout, self.switching, cond,
+                           self.units)
+        # the same structure: the same equations without air, and the same guards where no reaction enters them
+        other._still_air, other._free_guards = self._still_air, self._free_guards
+        return other
+
+    def still_air(self):
+        """This system at zero speed and density: the structure's own equations (in vacuo), made once and
+        shared by every system :meth:`at` makes from this one (a flight condition is a speed and a density
+        alone, so theirs is this one), so that what is read of the structure alone (its natural
+        frequencies) is not made again for each new speed."""
+        if self._still_air[0] is None:
+            self._still_air[0] = self.at(speed=0.0, density=0.0)
+        return self._still_air[0]
 
     def replaced(self, component):
         """The same system with the component of ``component``'s name replaced by it (same ports and
@@ -363,13 +377,17 @@ class CompiledEquations:
         forces (which a sticking element's reaction takes up).
 
         The columns are the guards' changes for unit states, exact for affine
-        guards up to the rounding of one subtraction.
+        guards up to the rounding of one subtraction. A mode that holds no constraint has guards of the states alone, the same at every flight condition:
+        they are shared with the systems :meth:`at` makes from this one. A held one's take its reaction
+        forces, which the condition's air loads enter: they are this system's own.
         """
         key = mode if isinstance(mode, tuple) else self.mode_key(mode)
-        if key not in self._guard_matrices:
+        held = None if self.is_dae else self._mode_matrices(key).constraint
+        kept = self._guard_matrices if held is not None else self._free_guards
+        if key not in kept:
             comps = self.switching.components
             if not comps or self.has_forcing or not all(c.affine_guards for c in comps):
-                self._guard_matrices[key] = None
+                kept[key] = None
             else:
                 y = np.zeros(self.n_states)
                 g0 = self.guard_values(0.0, y, key)
@@ -378,8 +396,10 @@ class CompiledEquations:
                     y[i] = 1.0
                     G[:, i] = self.guard_values(0.0, y, key) - g0
                     y[i] = 0.0
-                self._guard_matrices[key] = (G, g0)
-        return self._guard_matrices[key]
+                G.setflags(write=False)
+                g0.setflags(write=False)
+                kept[key] = (G, g0)
+        return kept[key]
 
     def settle(self, t, y, key):
         """State on entering mode ``key``: velocities projected onto its

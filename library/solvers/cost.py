@@ -39,6 +39,9 @@ import weakref
 
 import numpy as np
 
+from .content_cache import ContentCache, content_key
+
+_MADE = ContentCache(2 ** 20)  # frequencies by their matrices' bytes
 _FREQUENCIES = weakref.WeakKeyDictionary()  # system -> (fastest structural, fastest oscillation) Hz
 
 TABLE_PER_MODE = 90.0
@@ -55,10 +58,16 @@ def frequencies(system):
 
     if system not in _FREQUENCIES:
         M, _, K = system.second_order()
-        w2 = scipy.linalg.eigvals(K, M).real if len(M) else np.zeros(0)
-        structural = np.sqrt(np.abs(w2[np.isfinite(w2)]).max(initial=0.0)) / (2 * np.pi)
-        fastest = np.abs(np.linalg.eigvals(system.state_matrix()[0]).imag).max(initial=0.0) / (2 * np.pi)
-        _FREQUENCIES[system] = float(structural), float(max(fastest, structural))
+        A = system.state_matrix()[0]
+
+        def made():
+            w2 = scipy.linalg.eigvals(K, M).real if len(M) else np.zeros(0)
+            structural = np.sqrt(np.abs(w2[np.isfinite(w2)]).max(initial=0.0)) / (2 * np.pi)
+            fastest = np.abs(np.linalg.eigvals(A).imag).max(initial=0.0) / (2 * np.pi)
+            return float(structural), float(max(fastest, structural))
+
+        # by the matrices' bytes too: a new system object at the same condition has the same (content_cache)
+        _FREQUENCIES[system] = _MADE.made(content_key("frequencies", M, K, A), made)
     return _FREQUENCIES[system]
 
 

@@ -61,7 +61,7 @@ import threading
 import numpy as np
 
 from ..budget import check_steps
-from ..errors import ParameterError, SolverError
+from ..errors import AeroelasticError, ParameterError, SolverError
 from .content_cache import ContentCache, content_key
 from .kernels import use_numba
 
@@ -81,6 +81,10 @@ SERIES_GROWTH = 100.0
 #: norm): a fifth to a half of a stiff step's series
 LEADING = 20
 _EPS = np.finfo(float).eps
+#: Largest system whose modes' neighbours are made with them (:meth:`ModeTable._build_neighbours`): a switch into
+#: a mode not made yet is handed back to Python, measured 1.7 ms at load 8 on Fig. 2 (its fresh run 11.2 -> 7.7 ms
+#: without its two), against 0.7 ms for a mode's build at 6 states, 0.9 at 12 and 2.3 at 48
+NEIGHBOURS_STATES = 16
 
 
 def affine(M, x, b, out):
@@ -926,13 +930,30 @@ class ModeTable:
 
     def build(self, key):
         """Index of a mode with its arrays made (once; one thread at a time, as
-        the threads of a process share a cached table)."""
+        the threads of a process share a cached table); in a system of at most
+        :data:`NEIGHBOURS_STATES` states the modes its transitions lead to are
+        made with it (:meth:`_build_neighbours`)."""
         with self._lock:
             m = self.id(key)
             if not self.built[m]:
                 self._build(m, key)
                 self.turning_rows(m)
+                if self.n <= NEIGHBOURS_STATES:
+                    self._build_neighbours(m)
             return m
+
+    def _build_neighbours(self, m):
+        """The modes that mode m's transitions lead to, made now: a switch into a mode not made yet is handed
+        back to Python to be made and resolved there, which costs more than making a small system's mode
+        (:data:`NEIGHBOURS_STATES`). One that cannot be made (past the step budget, constraints held twice)
+        is left for a run that enters it, which raises then, as before."""
+        for target in sorted(set(self.trans[m][self.trans[m] >= 0].tolist())):
+            if not self.built[target]:
+                try:
+                    self._build(target, self.keys[target])
+                    self.turning_rows(target)
+                except AeroelasticError:
+                    pass
 
     def _build(self, m, key):
         system, n = self.system, self.n
@@ -1165,10 +1186,14 @@ class ModeTable:
         system, n, ng = self.system, self.n, self.ng
         G, g0 = np.zeros((self.nslot, n)), np.zeros(self.nslot)
         if ng:
-            g0[:ng] = system.guard_values(0.0, np.zeros(n), key)
-            unit = np.eye(n)
-            for i in range(n):
-                G[:ng, i] = system.guard_values(0.0, unit[i], key) - g0[:ng]
+            affine = system.guard_matrix(key)  # kept with the system (shared across its flight conditions)
+            if affine is not None:
+                G[:ng], g0[:ng] = affine
+            else:  # a component not declared affine: read off the same way, then checked
+                g0[:ng] = system.guard_values(0.0, np.zeros(n), key)
+                unit = np.eye(n)
+                for i in range(n):
+                    G[:ng, i] = system.guard_values(0.0, unit[i], key) - g0[:ng]
             probe = np.random.default_rng(0).normal(size=n)
             g = system.guard_values(0.0, probe, key)
             wrong = np.flatnonzero(np.abs(G[:ng] @ probe + g0[:ng] - g) > 1e-9 * (1.0 + np.abs(g)))

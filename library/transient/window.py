@@ -49,9 +49,11 @@ def elastic_frequencies(system):
     """The nonzero natural frequencies of the structure without air, increasing (rad/time): every
     switching element in its reference mode (a freeplay engaged, its linear counterpart). Computed
     once per system (a compiled system's matrices do not change), as every run checks its window by
-    them: a read-only array."""
+    them (and by systems at another flight condition made from it, which share its structure without air,
+    :meth:`~aeroelastic.model.equations.CompiledEquations.still_air`): a read-only array."""
+    system = system.still_air()
     if system not in _ELASTIC:
-        M, _, K = system.at(speed=0.0, density=0.0).second_order(None)
+        M, _, K = system.second_order(None)
         lam = scipy.linalg.eigvals(K, M)
         lam = np.abs(lam[np.isfinite(lam)].real)
         elastic = np.sqrt(np.sort(lam[lam > 1e-12 * max(lam.max(initial=0.0), np.finfo(float).tiny)]))
