@@ -297,6 +297,25 @@ def test_a_small_systems_modes_are_made_with_their_neighbours_and_run_the_same(m
     assert np.array_equal(lazy.event_times(), eager.event_times()) and np.array_equal(lazy.y, eager.y)
 
 
+def test_a_system_nobody_holds_is_freed_with_its_kept_tables():
+    # the tables kept with a system (exact.mode_tables) hold it weakly: a system no caller holds goes, tables
+    # and all, at the next collection; before, each one a process ran stayed (a sweep's speeds, a script's
+    # fresh systems), the cycle collector's work growing with them
+    import gc
+    import weakref
+
+    from aeroelastic.solvers.exact import tables_kept
+
+    case = load_case("fung-bridge-freeplay")
+    system = case.compile().at(speed=175.0)
+    system.simulate(60.0, case.initial, solver="exact")
+    assert tables_kept(system)
+    gone = weakref.ref(system)
+    del system
+    gc.collect()
+    assert gone() is None
+
+
 def test_the_sampling_step_read_off_one_series_is_the_step_of_a_series_summed_at_each_halving():
     # the default step is halved while the probe's Taylor terms over it grow past SERIES_GROWTH: read off the
     # sizes of one series (the terms at h / 2^j are those at h times 2^-jk) it must be the step of the series

@@ -57,6 +57,7 @@ the order of summation in the matrix-vector products.
 """
 
 import threading
+import weakref
 
 import numpy as np
 
@@ -882,7 +883,9 @@ class ModeTable:
     """
 
     def __init__(self, system, bounds, *, step, span, capacity=4, sampling="record"):
-        self.system, self.sampling = system, sampling
+        # held weakly: the tables kept with a system (exact.mode_tables, a dictionary weak in the system) would
+        # otherwise hold their system alive, and every system a process ever ran would stay (a sweep's speeds)
+        self._system, self.sampling = weakref.ref(system), sampling
         self.n, self.ng = system.n_states, system.switching.n_guards
         self.rows, self.bound = (np.asarray(b, dtype=float) for b in bounds)
         self.rows = self.rows.reshape(len(self.bound), self.n)
@@ -898,6 +901,11 @@ class ModeTable:
         self.turning = np.array(pairs if sampling == "motion" else [], dtype=np.int64).reshape(-1, 2)
         self._lock = threading.Lock()
         self._allocate(capacity)
+
+    @property
+    def system(self):
+        """The system of these tables (alive while its caller holds it, as a run and its Propagator do)."""
+        return self._system()
 
     def _allocate(self, capacity):
         n, ns = self.n, self.nslot
@@ -1268,6 +1276,7 @@ class Propagator:
     """
 
     def __init__(self, system, bounds, *, span, step=None, compiled=None, table=None, chatter=None, gemm=True):
+        self.system = system  # its table holds it weakly
         self.table = ModeTable(system, bounds, step=step, span=span) if table is None else table
         self.chatter = np.zeros(self.table.nslot)
         if chatter is not None:
