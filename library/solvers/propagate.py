@@ -62,7 +62,7 @@ import weakref
 import numpy as np
 
 from ..budget import check_steps
-from ..errors import AeroelasticError, ParameterError, SolverError
+from ..errors import ParameterError, SolverError
 from .content_cache import ContentCache, content_key
 from .kernels import use_numba
 
@@ -953,14 +953,16 @@ class ModeTable:
     def _build_neighbours(self, m):
         """The modes that mode m's transitions lead to, made now: a switch into a mode not made yet is handed
         back to Python to be made and resolved there, which costs more than making a small system's mode
-        (:data:`NEIGHBOURS_STATES`). One that cannot be made (past the step budget, constraints held twice)
-        is left for a run that enters it, which raises then, as before."""
+        (:data:`NEIGHBOURS_STATES`). One that cannot be made (past the step budget, constraints held twice,
+        or no mode at all: a transition read at the zero state through a guard that never falls there, as a
+        piecewise-linear spring's last segment's) is left for a run that enters it, which raises then, as
+        before: making a neighbour early never fails a run."""
         for target in sorted(set(self.trans[m][self.trans[m] >= 0].tolist())):
             if not self.built[target]:
                 try:
                     self._build(target, self.keys[target])
                     self.turning_rows(target)
-                except AeroelasticError:
+                except Exception:  # noqa: BLE001  whatever the mode's making raises is the entering run's
                     pass
 
     def _build(self, m, key):
