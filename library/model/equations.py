@@ -377,9 +377,11 @@ class CompiledEquations:
         forces (which a sticking element's reaction takes up).
 
         The columns are the guards' changes for unit states, exact for affine
-        guards up to the rounding of one subtraction. A mode that holds no constraint has guards of the states alone, the same at every flight condition:
-        they are shared with the systems :meth:`at` makes from this one. A held one's take its reaction
-        forces, which the condition's air loads enter: they are this system's own.
+        guards up to the rounding of one subtraction. A mode that holds no
+        constraint has guards of the states alone, the same at every flight
+        condition: they are shared with the systems :meth:`at` makes from this
+        one. A held one's take its reaction forces, which the condition's air
+        loads enter: they are this system's own.
         """
         key = mode if isinstance(mode, tuple) else self.mode_key(mode)
         held = None if self.is_dae else self._mode_matrices(key).constraint

@@ -348,7 +348,6 @@ def turning_peaks(Tp, KP, pidx, m, y0, y1, frac, h, peak, a, b):
     K = int(KP[m])
     if K < 3 or peak.shape[0] == 0:
         return
-    n = y0.shape[0]
     for q in range(pidx.shape[0]):
         i, r = pidx[q, 0], pidx[q, 1]
         if not ((y0[r] > 0.0 and y1[r] <= 0.0) or (y0[r] < 0.0 and y1[r] >= 0.0)):
@@ -360,11 +359,7 @@ def turning_peaks(Tp, KP, pidx, m, y0, y1, frac, h, peak, a, b):
             guess = hermite(y0[i], y1[i], w * y0[r], w * y1[r])[0]
         if abs(guess) < 0.5 * peak[i]:
             continue
-        for k in range(K):
-            acc = Tp[m, q, k, n]
-            for j in range(n):
-                acc += Tp[m, q, k, j] * y0[j]
-            a[k] = acc
+        guard_series(Tp, m, q, K, y0, a)  # the coordinate's Taylor coefficients, as a guard's from its rows
         sign = 1.0 if y0[r] > 0.0 else -1.0
         for k in range(K - 1):  # the rate's series, d/ds of the coordinate's, falling through zero
             b[k] = sign * (k + 1) * a[k + 1]
@@ -840,8 +835,8 @@ def _register():
     implement(affine_t, _affine_t_loops)
     implement(product_t, _product_t_loops)
     for func in (series, coefficients, poly, falling_root, hermite, first_root, guard_series, derivative, evaluate,
-                 violated, emit, turning_peaks, screen, _guards_at_start, _first_crossing, _requested_outputs, _fallen_at, _resolve,
-                 _bounces_below_tolerance, run, alone):
+                 violated, emit, turning_peaks, screen, _guards_at_start, _first_crossing, _requested_outputs,
+                 _fallen_at, _resolve, _bounces_below_tolerance, run, alone):
         implement(func, func)
 
 

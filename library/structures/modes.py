@@ -25,8 +25,8 @@ class CaseModes:
     coordinates : list of str
     kinds : list of str
         ``bending``, ``torsion``, ``pitch``, ``flap`` (a control surface's rotation) or
-        ``coupled`` on a lifting surface (the share of the strain energy above 0.8); ``plunge``, ``pitch``, ``flap`` or the
-        coordinate's name otherwise.
+        ``coupled`` on a lifting surface (the share of the strain energy above 0.8);
+        ``plunge``, ``pitch``, ``flap`` or the coordinate's name otherwise.
     shares : list of dict
         Share of each mode's strain energy by kind (the numbers `kinds` reads): what a
         ``coupled`` mode is mostly, e.g. the rigid pitch of a swept surface, whose spindle
