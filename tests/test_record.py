@@ -63,6 +63,40 @@ def test_a_summary_keeps_the_verdict_peaks_and_final_state_of_the_full_record(st
         summary.response(tol=1e-2)
 
 
+def test_a_summary_reads_only_its_settled_samples_and_scales_by_its_peaks(stabilator):
+    # from this start the first sample kept lies 1.5 ms past the middle of the run, and the one before it is the
+    # start: a curve through both is no motion, and its overshoot read 43 % into wing.mode6's amplitude. The
+    # summary's reading starts at its first kept sample and scales each coordinate by its exact peak
+    case, system, _ = stabilator
+    start = {"spindle.pitch": "3.6508deg"}
+    summary = system.simulate(T_END, start, record="summary")
+    full = system.simulate(T_END, start)
+    reading = classify(full, spectra=False)
+    assert summary.verdict.kind == reading.kind == "limit_cycle"
+    for name, a in reading.amplitude.items():  # two samplings' spline readings, as above
+        assert math.isclose(summary.verdict.amplitude[name], a, rel_tol=1e-4, abs_tol=1e-9), name
+
+
+def test_a_limit_cycle_is_read_at_every_sampling_of_its_summary(stabilator, monkeypatch):
+    # wing.mode7 (a 304 Hz mode riding on the 23 Hz cycle) can move most relative to its scale; its mean crossings
+    # are 13 a period, past max_period: the state's cycle is then read on another coordinate's section
+    case, system, _ = stabilator
+    from aeroelastic.solvers import propagate
+
+    readings = []
+    for points in (10.0, 40.0, 80.0):
+        monkeypatch.setattr(propagate, "POINTS_PER_CYCLE", points)
+        monkeypatch.setattr(propagate, "_MADE", propagate.ContentCache())
+        sols = simulate_batch(case.compile(), T_END, [{"spindle.pitch": f"{a}deg"} for a in (8.222, 8.349)],
+                              record="summary")
+        readings.append([s.verdict for s in sols])
+    for vs in readings:
+        assert [v.kind for v in vs] == ["limit_cycle"] * 2 and [v.period_multiplicity for v in vs] == [1, 1]
+    # the cycle's frequency from the crossing times, roots of spline pieces: to 1e-6 at 10 samples a cycle
+    for a, b in zip(readings[0], readings[2]):
+        assert math.isclose(a.frequency_hz, b.frequency_hz, rel_tol=1e-6)
+
+
 @pytest.mark.parametrize("confirm", [False, True])
 def test_a_summary_carries_the_evidence_of_the_full_records_decisive_reading(stabilator, confirm):
     # the full record read and settled as a decisive reading is (verdicts.decide: the bounded-force theorem,

@@ -344,3 +344,33 @@ def test_the_cycles_reductions_are_those_of_each_cycle_alone():
             assert got[k] == (pick(inside) if inside.size else empty)
     none = _per_cycle(np.empty(0), *_inside(np.empty(0), up), np.maximum, -np.inf)  # a window without extrema
     assert none.shape == (len(up) - 1,) and (none == -np.inf).all()
+
+
+def _two(a, b, t_end=40.0, n=40001):
+    t = np.linspace(0.0, t_end, n)
+    names = ["a", "b"]
+    return ae.Solution(t, np.column_stack([a(t), b(t)]), names, info={"coordinates": names, "units": "SI"},
+                       quantities=["displacement"] * 2)
+
+
+def test_a_harmonic_on_the_reference_does_not_hide_the_limit_cycle():
+    # b moves most relative to its scale (a's start decays from three times its cycle), so it is the reference;
+    # its 11th harmonic crosses its mean 11 times a period, beyond max_period = 8. The state (a, b) is periodic
+    # at 1 Hz all the same, which a's section shows: its returns repeat every crossing
+    def a(t):
+        return np.sin(2 * np.pi * t) + 2.0 * np.exp(-t)
+
+    def b(t):
+        return np.sin(22 * np.pi * t) + 0.5 * np.sin(2 * np.pi * t)
+
+    r = classify(_two(a, b))
+    assert r.kind == "limit_cycle" and r.period_multiplicity == 1 and r.reference == "a"
+    # the crossing times are roots of a spline through samples 1e-3 s apart (error ~ (2 pi f dt)^4 / 384)
+    assert r.frequency_hz == pytest.approx(1.0, rel=1e-6)
+    assert "b" in r.reason  # the section that did not repeat is said
+
+
+def test_no_section_of_a_quasi_periodic_state_repeats():
+    # each coordinate alone is periodic, the state (a, b) is not: no coordinate's returns may repeat
+    r = classify(_two(lambda t: np.sin(2 * np.pi * t), lambda t: 0.7 * np.sin(2 * np.pi * np.sqrt(2) * t)))
+    assert r.kind == "non_periodic"

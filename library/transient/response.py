@@ -666,7 +666,7 @@ def _periodicity(tracks, up, labels, *, tol, max_period, t0, t1):
 
 @checked
 def classify(solution, *, coordinates=None, t_transient=None, divergence_factor=10.0, tol=1e-3,
-             max_amplitude=None, max_period=8, n_peaks=5, peak_threshold=0.05, spectra=True):
+             max_amplitude=None, max_period=8, n_peaks=5, peak_threshold=0.05, spectra=True, scale=None):
     """Classify the settled motion of a time history and measure it.
 
     The criteria, in the order applied:
@@ -703,7 +703,11 @@ def classify(solution, *, coordinates=None, t_transient=None, divergence_factor=
        the Poincaré returns (all coordinates and rates at the reference's
        upward crossings, each scaled by its settled range) and the time
        between returns repeat after n returns within ``tol``, and the
-       sequence of switching events between returns repeats too.
+       sequence of switching events between returns repeats too. Where
+       they do not, the other moving coordinates' sections are tried in
+       the same order (a reference carrying a fast harmonic crosses its
+       mean more than ``max_period`` times a period of a motion that
+       repeats), and the first that repeats is the reported reference.
     8. **non_periodic** otherwise.
 
     Parameters
@@ -732,6 +736,10 @@ def classify(solution, *, coordinates=None, t_transient=None, divergence_factor=
     spectra : bool
         False: no spectra (``Response.spectra`` empty), which no verdict
         reads; they are most of the cost of a long record (a summary's).
+    scale : dict, optional
+        ``name -> magnitude``: each coordinate's largest magnitude over the
+        whole run (coordinate unit), for a record that holds only part of it
+        (a summary's settled part and its exact peaks); default the record's.
 
     Returns
     -------
@@ -742,7 +750,7 @@ def classify(solution, *, coordinates=None, t_transient=None, divergence_factor=
     n_peaks, peak_threshold = _peak_options(n_peaks, peak_threshold)
     names = _coordinate_names(solution, coordinates)
     limits = _limits(max_amplitude, names, solution)
-    reading = _Reading(solution, names, _window(solution, t_transient), tol)
+    reading = _Reading(solution, names, _window(solution, t_transient), tol, _given_scale(scale, names, solution))
     stopped = _divergent_or_failed(solution, names, limits, reading.result)
     if stopped is not None:
         return stopped
@@ -779,9 +787,9 @@ class _Reading:
     coordinates' quantities and units, and once :meth:`measure` has run each coordinate's scale (its
     largest magnitude over the record), amplitude and mean over the window, and spectrum."""
 
-    def __init__(self, solution, names, window, tol):
+    def __init__(self, solution, names, window, tol, scale=None):
         self.t0, self.t1 = window
-        self.tol = tol
+        self.tol, self.given = tol, scale or {}
         self.quantities = {n: solution.quantities[solution.index(n)] for n in names}
         self.units = solution.info.get("units")
 
@@ -800,8 +808,11 @@ class _Reading:
         for tr in tracks:
             lo, hi = tr.span(t0, t1)
             self.amplitude[tr.name] = 0.5 * (hi - lo)
-            full_lo, full_hi = tr.span(tr.t[0], tr.t[-1])
-            self.scale[tr.name] = max(abs(full_lo), abs(full_hi))
+            if tr.name in self.given:
+                self.scale[tr.name] = self.given[tr.name]
+            else:
+                full_lo, full_hi = tr.span(tr.t[0], tr.t[-1])
+                self.scale[tr.name] = max(abs(full_lo), abs(full_hi))
             self.mean[tr.name] = tr.average(t0, t1)
             if spectra:
                 spectrum_of[tr.name] = _spectrum(tr, t0, t1, n_peaks=n_peaks, threshold=peak_threshold,
@@ -874,7 +885,8 @@ def _oscillation(reading, ref, tracks, moving, up, labels, *, divergence_factor,
     if per_cycle < -tol and steady:
         return _decaying_to_rest(reading, ref, tracks, moving, maxima, sigma=sigma, per_cycle=per_cycle, freq=freq,
                                  in_cycles=in_cycles)
-    return _limit_cycle_or_non_periodic(reading, ref, tracks, up, labels, max_period=max_period, freq=freq, kw=kw)
+    return _limit_cycle_or_non_periodic(reading, ref, tracks, moving, up, labels, max_period=max_period, freq=freq,
+                                        kw=kw)
 
 
 def _decaying_to_rest(reading, ref, tracks, moving, maxima, *, sigma, per_cycle, freq, in_cycles):
@@ -895,22 +907,41 @@ def _decaying_to_rest(reading, ref, tracks, moving, maxima, *, sigma, per_cycle,
                            reference=ref.name, events_per_cycle=in_cycles)
 
 
-def _limit_cycle_or_non_periodic(reading, ref, tracks, up, labels, *, max_period, freq, kw):
+def _limit_cycle_or_non_periodic(reading, ref, tracks, moving, up, labels, *, max_period, freq, kw):
     """Steps 7-8 for a bounded oscillation: a limit cycle of the smallest multiplicity whose returns and
-    events repeat, else non-periodic."""
-    tol, t0 = reading.tol, reading.t0
-    n = _periodicity(tracks, up, labels, tol=tol, max_period=max_period, t0=t0, t1=reading.t1)
+    events repeat, else non-periodic.
+
+    A limit cycle is the whole state's, and the returns compare the whole state, so any coordinate's
+    section proves one. The reference's is tried first; where it finds none, the other moving coordinates'
+    are, in the same order: a reference carrying a harmonic crosses its mean that many times a period,
+    past max_period, although the motion repeats every period."""
+    tol, t0, t1 = reading.tol, reading.t0, reading.t1
+    n = _periodicity(tracks, up, labels, tol=tol, max_period=max_period, t0=t0, t1=t1)
+    section, tried = ref, [ref.name]
+    others = sorted((tr for tr in moving if tr is not ref),
+                    key=lambda tr: reading.amplitude[tr.name] / reading.scale[tr.name], reverse=True)
+    for tr in others if n is None else ():
+        returns = tr.crossings(reading.mean[tr.name], 1, t0, t1)
+        if len(returns) >= _MIN_CROSSINGS:
+            n = _periodicity(tracks, returns, labels, tol=tol, max_period=max_period, t0=t0, t1=t1)
+            if n is not None:
+                section, up = tr, returns
+                break
+            tried.append(tr.name)
     if n is None:
         return reading.result("non_periodic", f"bounded oscillation of {ref.name} whose Poincaré returns repeat "
                                               f"within tol = {tol:g} for no period up to {max_period} "
-                                              f"({len(up)} returns after t = {t0:.6g})", frequency_hz=freq, **kw)
+                                              f"({len(up)} returns after t = {t0:.6g}) on the sections of "
+                                              f"{', '.join(tried)}", frequency_hz=freq, **kw)
     periods = (len(up) - 1) // n
     span = up[periods * n] - up[0]
     pattern = tuple(labels(up[0], up[n]))
-    kw.update(events_per_cycle=len(labels(up[0], up[periods * n])) / periods)
+    kw.update(events_per_cycle=len(labels(up[0], up[periods * n])) / periods, reference=section.name)
     kw["mean"] = {tr.name: tr.average(up[0], up[periods * n]) for tr in tracks}
-    return reading.result("limit_cycle", f"the returns of {ref.name} to its mean repeat every {n} crossing(s) "
-                                         f"within tol = {tol:g} over {periods} period(s)",
+    unrepeated = "" if section is ref else (f" (the returns of {', '.join(tried)} to their means repeat for no "
+                                            f"period up to {max_period}: a faster motion rides on the cycle)")
+    return reading.result("limit_cycle", f"the returns of {section.name} to its mean repeat every {n} crossing(s) "
+                                         f"within tol = {tol:g} over {periods} period(s){unrepeated}",
                           period_multiplicity=n, frequency_hz=periods / span, event_pattern=pattern, **kw)
 
 
@@ -967,6 +998,22 @@ def _growth_law(times, half, sigma, per_cycle):
         if linear > exponential and linear >= _STEADY:
             return "linear", f"grows linearly by {slope:.6g} per time unit"
     return "exponential", f"grows at {sigma:.6g} per time unit ({per_cycle:.3g} per cycle)"
+
+
+def _given_scale(scale, names, solution):
+    """:func:`classify`'s ``scale`` by full coordinate name, once each value is a finite magnitude; None if not given."""
+    if scale is None:
+        return None
+    if not isinstance(scale, dict):
+        raise ParameterError(f"scale must be a dict of coordinate name -> magnitude, got {type(scale).__name__}")
+    out = {}
+    for name, value in scale.items():
+        full = _full_name(name, names, "coordinate", "the classified coordinates")
+        value = finite_scalar(value, f"scale[{name!r}]")
+        if value < 0.0:
+            raise ParameterError(f"scale[{name!r}] = {value:g} is a magnitude and cannot be negative")
+        out[full] = value
+    return out
 
 
 def _limits(max_amplitude, names, solution):

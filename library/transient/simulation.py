@@ -639,22 +639,33 @@ class _Member:
             sol.info["record"] = self.record
         if self.choice is not None:
             sol.info["solver_choice"] = self.choice
-        return _summary(sol, self.peak, self.system, self.limits, self.confirm) if self.record == "summary" else sol
+        return (_summary(sol, self.peak, self.system, self.limits, self.confirm, self.t_read) if self.record == "summary"
+                else sol)
 
 
 _THEOREMS = weakref.WeakKeyDictionary()  # system -> its bounded-force theorem, for the summaries' verdicts
 
 
-def _summary(sol, peak, system, limits, confirm):
-    """A summary Solution from one holding the start and the second half's
-    samples: its verdict read from them and settled by ``decide``, its peaks,
-    the start and the end."""
+def _summary(sol, peak, system, limits, confirm, t_read):
+    """A summary Solution from one holding the start and the samples from
+    ``t_read`` on: its verdict read from those samples (the coordinates' scales
+    their exact peaks) and settled by ``decide``, its peaks, the start and the
+    end."""
     from .bounded_force import bounded_force_theorem
     from .response import classify
     from .verdicts import decide
 
+    # the reading's record starts at the first sample kept: a curve through the start and it, a second half
+    # apart, is no motion (its overshoot read 43 % of a fast mode's amplitude into one stabilator summary)
+    kept = int(np.searchsorted(sol.t, t_read, side="left"))
+    settled, t_settled = sol, None  # a run stopped before t_read: read whole, as it ended
+    if kept < len(sol.t) - 1:
+        settled = Solution(sol.t[kept:], sol.y[kept:], sol.state_names, events=sol.events, status=sol.status,
+                           message=sol.message, solver=sol.solver, info=sol.info, quantities=sol.quantities)
+        t_settled = settled.t[0]
+    scale = {name: peak[sol.state_names.index(name)] for name in system.coordinates}
     try:
-        verdict = classify(sol, spectra=False)
+        verdict = classify(settled, spectra=False, t_transient=t_settled, scale=scale)
     except AeroelasticError as exc:  # a record the reading refuses (too short): said, not hidden
         verdict, sol.info["verdict_error"] = None, str(exc)
     if verdict is not None:
