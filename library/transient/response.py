@@ -50,9 +50,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline, CubicSpline, PPoly
 
 from .bounds import passed_bound
+from .tracks import Tracks, ranges_reduce as _per_cycle
 from ..errors import AnalysisError, ParameterError
 from ..plotting import axes_or_new, unit_label
 from ..units import SYSTEMS
@@ -73,89 +73,6 @@ _MIN_CROSSINGS = 3
 _GEOMETRIC = 0.05
 # an envelope whose log the exponential fit explains to this fraction (R^2) changes steadily
 _STEADY = 0.9
-
-
-# -- one coordinate as a smooth curve -------------------------------------------------------------
-
-class _Track:
-    """One coordinate's history as a C1 piecewise cubic through its samples."""
-
-    def __init__(self, solution, name):
-        i = solution.index(name)
-        self.name = solution.state_names[i]
-        self.quantity = solution.quantities[i]
-        t = solution.t
-        # a restart at a switch may repeat a time; the cubic needs increasing knots
-        keep = np.concatenate(([True], np.diff(t) > 0))
-        self.t, self.x = t[keep], solution.y[keep, i]
-        rate = self.name + "_dot"
-        if rate in solution.state_names:
-            self.v = solution.y[keep, solution.state_names.index(rate)]
-            self.curve = CubicHermiteSpline(self.t, self.x, self.v)
-        else:
-            self.curve = CubicSpline(self.t, self.x)
-            self.v = self.curve(self.t, 1)
-        self.slope = self.curve.derivative()
-        self._stationary = None
-
-    def __call__(self, t, nu=0):
-        return self.curve(t, nu)
-
-    def crossings(self, level, direction, t0, t1):
-        """Times in [t0, t1] at which the curve passes ``level`` upward (+1),
-        downward (-1) or either way (0)."""
-        # the pieces over [t0, t1] only (and one beyond each end): the roots of each piece are its own
-        x = self.t
-        i0 = max(int(np.searchsorted(x, t0, side="right")) - 2, 0)
-        i1 = min(int(np.searchsorted(x, t1, side="left")) + 1, len(x) - 1)
-        c, h = self.curve.c[:, i0:i1].copy(), np.diff(x[i0:i1 + 1])
-        # a piece whose Bezier hull (its Bernstein coefficients over the piece) stays off the level
-        # beyond round-off has no root there: made a constant off the level, which has none either, and
-        # costs the root finder nothing (the others are the cubics it solves, each by an eigenproblem)
-        a1, a2, a3 = c[2] * h, c[1] * h**2, c[0] * h**3
-        hull = np.array([c[3], c[3] + a1 / 3, c[3] + (2 * a1 + a2) / 3, c[3] + a1 + a2 + a3]) - level
-        margin = 1e-9 * (abs(level) + np.abs(hull).max(initial=0.0))
-        off = (hull.min(axis=0) > margin) | (hull.max(axis=0) < -margin)
-        c[:, off] = 0.0
-        c[3, off] = level + 1.0 + abs(level)
-        piece = PPoly.construct_fast(c, x[i0:i1 + 1], extrapolate=False)
-        roots = piece.solve(level, discontinuity=False, extrapolate=False)
-        roots = np.unique(roots[np.isfinite(roots) & (roots >= t0) & (roots <= t1)])
-        rate = self.slope(roots)
-        # a root where the curve only touches the level is not a crossing
-        keep = rate > 0 if direction > 0 else rate < 0 if direction < 0 else rate != 0
-        return roots[keep]
-
-    def extrema(self, t0, t1):
-        """Times and values of the local extrema in [t0, t1], and +1 for a maximum, -1 for a minimum."""
-        if self._stationary is None:  # the extrema of the whole record once: readers ask for many windows
-            roots = self.slope.solve(0.0, discontinuity=False, extrapolate=False)
-            roots = np.unique(roots[np.isfinite(roots)])
-            curvature = self.curve(roots, 2)
-            roots = roots[curvature != 0]
-            self._stationary = roots, self.curve(roots), np.where(curvature[curvature != 0] < 0, 1, -1)
-        roots, values, sign = self._stationary
-        inside = (roots > t0) & (roots < t1)
-        return roots[inside], values[inside], sign[inside]
-
-    def span(self, t0, t1):
-        """(min, max) over [t0, t1]."""
-        _, values, _ = self.extrema(t0, t1)
-        ends = self.curve([t0, t1])
-        values = np.concatenate((values, ends))
-        return float(values.min()), float(values.max())
-
-    def average(self, t0, t1):
-        """Time average over [t0, t1] (exact integral of the cubic)."""
-        if t1 <= t0:
-            return float(self.curve(t0))
-        return float(self.curve.integrate(t0, t1) / (t1 - t0))
-
-    def rate_span(self, t0, t1):
-        """Range of the rate over [t0, t1], from the samples and the two ends."""
-        inside = (self.t >= t0) & (self.t <= t1)
-        values = np.concatenate((self.v[inside], self.slope([t0, t1])))
-        return float(values.max() - values.min())
 
 
 def _is_solution(obj):
@@ -293,7 +210,7 @@ def spectrum(solution, coordinate, *, t_transient=None, n_peaks=5, threshold=0.0
     _check_solution(solution)
     t0, t1 = _window(solution, t_transient)
     n_peaks, threshold = _peak_options(n_peaks, threshold)
-    return _spectrum(_Track(solution, coordinate), t0, t1, n_peaks=n_peaks, threshold=threshold, floor=0.0)
+    return _spectrum(Tracks(solution, [coordinate])[0], t0, t1, n_peaks=n_peaks, threshold=threshold, floor=0.0)
 
 
 def _peak_options(n_peaks, threshold):
@@ -397,10 +314,11 @@ def poincare_section(solution, coordinate, *, kind="crossing", level=None, direc
         raise ParameterError(f"direction = {direction!r}: use +1 (upward) or -1 (downward)")
     t0, t1 = _window(solution, t_transient)
     names = _coordinate_names(solution, coordinates)
-    track = _Track(solution, coordinate)
-    if track.name not in names:
-        names = [track.name] + names
-    tracks = [track if n == track.name else _Track(solution, n) for n in names]
+    name = solution.state_names[solution.index(coordinate)]
+    if name not in names:
+        names = [name] + names
+    tracks = list(Tracks(solution, names))
+    track = tracks[names.index(name)]
     if kind == "crossing":
         level = track.average(t0, t1) if level is None else finite_scalar(level, "level")
     else:
@@ -583,15 +501,6 @@ def _inside(times, up):
     return np.searchsorted(times, up[:-1], side="right"), np.searchsorted(times, up[1:], side="left")
 
 
-def _per_cycle(values, i0, i1, ufunc, empty):
-    """ufunc's reduction of values[i0[k]:i1[k]] for every cycle k, ``empty`` where the range is."""
-    if not len(values):
-        return np.full(len(i0), empty)
-    ends = np.column_stack([i0, np.maximum(i1, i0)]).ravel()
-    out = ufunc.reduceat(np.append(values, empty), ends)[::2]  # an index may be len(values): padded
-    return np.where(i1 > i0, out, empty)
-
-
 def _cycles(ref, tracks, up):
     """Per cycle between successive upward crossings: the time of the reference's
     maximum, its half peak-to-peak, and each coordinate's maximum."""
@@ -600,17 +509,17 @@ def _cycles(ref, tracks, up):
     peaks = np.where(sign > 0, values, -np.inf)
     top = _per_cycle(peaks, i0, i1, np.maximum, -np.inf)
     cycles = np.flatnonzero(top > -np.inf)  # a cycle without a maximum inside is skipped
-    first = [i0[k] + int(np.argmax(peaks[i0[k]:i1[k]])) for k in cycles]  # the first of its largest
+    # the first of its largest maxima: the first extremum of the cycle at the cycle's top
+    cycle = np.searchsorted(i0, np.arange(len(times)), side="right") - 1
+    at_top = np.flatnonzero((cycle >= 0) & (np.arange(len(times)) < i1[np.maximum(cycle, 0)])
+                            & (peaks == top[np.maximum(cycle, 0)]))
+    first = at_top[np.unique(cycle[at_top], return_index=True)[1]]
     low = np.minimum(_per_cycle(values, i0, i1, np.minimum, np.inf), ref(up[:-1]))
     # each coordinate's largest extremum inside a cycle and its values at the cycle's ends: its span's top,
     # as span() gives it
-    maxima = {}
-    for tr in tracks:
-        t_ext, v_ext, _ = tr.extrema(up[0], up[-1])
-        ends = tr(up)
-        inner = _per_cycle(v_ext, *_inside(t_ext, up), np.maximum, -np.inf)
-        maxima[tr.name] = np.maximum(np.maximum(inner, ends[:-1]), ends[1:])[cycles]
-    return times[np.array(first, dtype=np.int64)], 0.5 * (top[cycles] - low[cycles]), maxima
+    tops = ref.tracks.tops(up)
+    maxima = {tr.name: tops[tr.row, cycles] for tr in tracks}
+    return times[first], 0.5 * (top[cycles] - low[cycles]), maxima
 
 
 def _rate(times, half):
@@ -754,7 +663,7 @@ def classify(solution, *, coordinates=None, t_transient=None, divergence_factor=
     stopped = _divergent_or_failed(solution, names, limits, reading.result)
     if stopped is not None:
         return stopped
-    tracks = [_Track(solution, n) for n in names]
+    tracks = list(Tracks(solution, names))
     moving = reading.measure(tracks, spectra=spectra, n_peaks=n_peaks, peak_threshold=peak_threshold)
     t0, t1 = reading.t0, reading.t1
     if not moving:
@@ -1064,7 +973,7 @@ def plot_phase_portrait(solution, coordinate, ax=None, *, t_transient=None, degr
     """
     _check_solution(solution)
     t0, t1 = _window(solution, t_transient)
-    track = _Track(solution, coordinate)
+    track = Tracks(solution, [coordinate])[0]
     units = solution.info.get("units")
     k = _scale(track.quantity, degrees)
     ax = axes_or_new(ax, width=5.0, height=4.0)
