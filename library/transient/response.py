@@ -754,9 +754,9 @@ def _divergent_or_failed(solution, names, limits, result):
         return result("undecided", f"{names[col]} is not finite at t = {solution.t[row]:.6g}: the integration "
                                    "overflowed before any bound stopped it; give limits so that the run stops "
                                    "where it passes one", pending="failed")
-    for n, c in zip(names, columns):
+    for n, c in ((n, c) for n, c in zip(names, columns) if n in limits):  # a bound's coordinates only
         peak = np.abs(solution.y[:, c]).max()
-        if n in limits and peak > limits[n]:
+        if peak > limits[n]:
             t_hit = solution.t[np.argmax(np.abs(solution.y[:, c]) > limits[n])]
             return result("divergent", f"|{n}| = {peak:.6g} exceeds max_amplitude = {limits[n]:.6g} "
                                        f"(first at t = {t_hit:.6g})")

@@ -31,7 +31,7 @@ def ranges_reduce(values, i0, i1, ufunc, empty):
 
 def _pieces(knots, t):
     """The piece of each time: knots[i] <= t < knots[i + 1], the last closed, the ends extended."""
-    return np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 2)
+    return np.searchsorted(knots[1:-1], t, side="right")
 
 
 def _power_sum(c0, c1, c2, c3, s, nu):
