@@ -4,7 +4,7 @@
 The stabilator's freeplay batch of ``summary-batches`` (2 s at 500 m/s, starts 2 to 10 deg in pitch, 64
 histories, ``record="summary"``) is run once with the records caught on their way to ``classify`` (the
 start and the second half's samples: some 3 700 a history at 48 states). Each record is then read by
-``classify(record, spectra=False)`` as the summary reads it, with the library's reading (the coordinates
+``classify`` with the options the summary reads it with, with the library's reading (the coordinates
 made and read together as one set of piecewise cubics, aeroelastic.transient.tracks) against the same
 verdict logic reading one scipy ``CubicHermiteSpline`` per coordinate (its extrema by ``PPoly.solve`` of
 the slope over the record, its averages by ``PPoly.integrate``: the reading before issue 19's change, kept
@@ -89,14 +89,15 @@ class SplineTracks(list):
 
 
 def summary_records(system, starts):
-    """The records the summaries of simulate_batch(system, 2 s, starts, record="summary") read."""
+    """The records the summaries of simulate_batch(system, 2 s, starts, record="summary") read, each with the
+    options it is read with."""
     from aeroelastic.transient import response
     from aeroelastic.transient.simulation import simulate_batch
 
     caught, classify = [], response.classify
 
     def catch(solution, **options):
-        caught.append(solution)
+        caught.append((solution, options))
         return classify(solution, **options)
 
     response.classify = catch
@@ -132,7 +133,7 @@ def bench_summary_reading(repeat):
                 response.Tracks = tracks
                 try:
                     c0 = time.process_time()
-                    out = [response.classify(r, spectra=False) for r in records]
+                    out = [response.classify(r, **options) for r, options in records]
                     return time.process_time() - c0, out
                 finally:
                     response.Tracks = ours
@@ -147,11 +148,11 @@ def bench_summary_reading(repeat):
                    for a, b in zip(new, old))
         err = max(abs(a[k] - b[k]) / max(abs(b[k]), np.finfo(float).tiny)
                   for a, b in zip(map(numbers, new), map(numbers, old)) for k in b)
-        samples = np.mean([len(r.t) for r in records])
+        samples = np.mean([len(r.t) for r, _ in records])
         rows[f"summary-reading-{label}"] = dict(
             ours_s=t_ours / len(records), baseline_s=t_base / len(records), error=err, baseline_error=0.0,
-            note=f"{records[0].y.shape[1]} states, classify CPU s per history on the batch's 64 records ({samples:.0f} "
-                 f"samples of {len(records[0].info['coordinates'])} coordinates each); baseline one scipy "
+            note=f"{records[0][0].y.shape[1]} states, classify CPU s per history on the batch's 64 records ({samples:.0f} "
+                 f"samples of {len(records[0][0].info['coordinates'])} coordinates each); baseline one scipy "
                  f"CubicHermiteSpline per coordinate; kinds, reasons and event patterns "
                  f"{'all the same' if same else 'DIFFER'}; verdicts {sorted({r.kind for r in new})}; load average "
                  f"{os.getloadavg()[0]:.1f}")
