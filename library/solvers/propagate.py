@@ -86,6 +86,13 @@ _EPS = np.finfo(float).eps
 #: a mode not made yet is handed back to Python, measured 1.7 ms at load 8 on Fig. 2 (its fresh run 11.2 -> 7.7 ms
 #: without its two), against 0.7 ms for a mode's build at 6 states, 0.9 at 12 and 2.3 at 48
 NEIGHBOURS_STATES = 16
+#: Halving tables of a mode (:func:`state_at`): Phi and Gamma c at h / 2, ..., h / 2^HALVINGS, made for systems of
+#: at least HALVING_STATES states. A switch's state from them costs 1 to 3 products and 11 to 16 series terms at
+#: the stabilator's 48 and 144 states against 19 to 34 terms over the whole step (its batch's step loop 10.1 -> 8.8
+#: ms a history at 48 states, 38.5 -> 28.5 ms at 144, measured in one process; 4 or 5 halvings gain no more);
+#: below, the whole step's series costs less than the tables' expm and squarings
+HALVINGS = 3
+HALVING_STATES = 16
 
 
 def affine(M, x, b, out):
@@ -288,6 +295,40 @@ def evaluate(W, K, s, out):
         for k in range(K - 1, -1, -1):
             acc = acc * s + W[k, i]
         out[i] = acc
+
+def state_at(m, y, s, h, PhiT, gam, AT, c, halves, W, scratch, out):
+    """y(t0 + s h) over a step of mode m from y into ``out``, for 0 <= s <= 1; False when its series does not
+    reach round-off within MAX_TERMS terms. With the mode's halving tables (``halves``, :meth:`ModeTable.
+    _halvings`: Phi and Gamma c at h / 2, h / 4, ..., h / 2^HALVINGS) the state is carried to the nearest
+    multiple j / 2^HALVINGS of the step by the tables of j's binary digits (a product each) and from there by
+    the series over the rest, r h with |r| <= 2^-(HALVINGS + 1) (backwards when r < 0): 11 to 16 terms at the
+    stabilator's 48 and 144 states instead of 19 to 34 over the whole step. Without them (KH[m] == 0, a small
+    system, where the series costs less than the tables' making) the state's series over the step evaluated
+    at s."""
+    HalfT, half_gam, KH = halves
+    if KH[m] == 0:
+        K = series(AT[m], c[m], y, h, W, scratch)
+        if K:
+            evaluate(W, K, s, out)
+        return K > 0
+    N = 2 ** HalfT.shape[1]
+    j = int(np.floor(s * N + 0.5))
+    r = s - j / N  # exact: j / N is within a factor of 2 of s when j > 0 (Sterbenz)
+    if j == N:
+        affine_t(PhiT[m], y, gam[m], out)
+    else:
+        out[:] = y
+        for q in range(HalfT.shape[1]):
+            if j & (N >> (q + 1)):
+                affine_t(HalfT[m, q], out, half_gam[m, q], scratch)
+                out[:] = scratch
+    if r == 0.0:
+        return True
+    K = series(AT[m], c[m], out, r * h, W, scratch)
+    if K:
+        evaluate(W, K, 1.0, out)
+    return K > 0
+
 
 def violated(m, y, AT, c, G, g0, GA, Gc, look, ng, r, g, d1, d2, out):
     """Guards of mode m that fail at once at y (as simulation._violated):
@@ -552,7 +593,7 @@ def _bounces_below_tolerance(y, g, rate, second, chatter, ng):
 
 def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle,
         trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work, fresh, rejoin,
-        Tp, KP, pidx, peak, keep_from):
+        Tp, KP, pidx, peak, keep_from, halves):
     """Step from (t, y) in mode m to t_end. y is updated in place; returns
     (code, t, m, i_out, n_out, n_ev, n_fallen).
 
@@ -575,7 +616,8 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
     Samples before ``keep_from`` are not output (a summary's first half) but
     for the run's end; every sample's magnitudes go into ``peak`` when it has
     n entries (:func:`emit`), and the coordinates' turning points between
-    samples (:func:`turning_peaks`).
+    samples (:func:`turning_peaks`). ``halves``: the modes' halving tables, by
+    which a switch's state is made (:func:`state_at`).
     """
     n = y.shape[0]
     nslot = G.shape[1]
@@ -644,12 +686,11 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
             if rejoin:
                 return REJOIN, t, m, i_out, n_out, n_ev, 0
             continue
-        # a switch at t_next
-        if K == 0:
-            K = series(AT[m], c[m], y, h, W, scratch)
-            if K == 0:
-                return NO_SERIES, t, m, i_out, n_out, n_ev, 0
-        evaluate(W, K, s_first, y_sw)
+        # a switch at t_next: its state from the step's series when made already, else from the halving tables
+        if K:
+            evaluate(W, K, s_first, y_sw)
+        elif not state_at(m, y, s_first, h, PhiT, gam, AT, c, halves, W, scratch, y_sw):
+            return NO_SERIES, t, m, i_out, n_out, n_ev, 0
         turning_peaks(Tp, KP, pidx, m, y, y_sw, s_first, h, peak, a, a2)
         n_fallen = _fallen_at(s_first, watch, n_watch, root, fallen)
         t = t_next
@@ -671,7 +712,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
 
 def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d, Tg, KT,
               settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group, counters,
-              fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, Tp, KP, pidx, peak, keep_from):
+              fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, Tp, KP, pidx, peak, keep_from, halves):
     """:func:`run` for the members ``members`` of a batch sharing one mode
     table: member b steps from (t[b], Y[b]) in mode M[b] to t_end[b] with its
     own outputs (t_out[b, :n_t_out[b]], from i_out[b]; every step when
@@ -687,14 +728,14 @@ def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, ga
         res = run(t[b], t_end[b], Y[b], M[b], t_out[b, :n_t_out[b]], i_out[b], every[b], H, PhiT, gam, AT, c, G,
                   g0, GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t[b], out_y[b], ev_t[b], ev_slot[b],
                   ev_from[b], ev_to[b], ev_group[b], counters[b:b + 1], fallen[b], W, work, True, False, Tp, KP,
-                  pidx, peak[b], keep_from[b])
+                  pidx, peak[b], keep_from[b], halves)
         code[b], t[b], M[b], i_out[b], n_out[b], n_ev[b], n_fallen[b] = res
 
 
 
 def alone(b, fresh, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d,
           Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group,
-          counters, fallen, W, work, code, n_out, n_ev, n_fallen, Tp, KP, pidx, peak, keep_from):
+          counters, fallen, W, work, code, n_out, n_ev, n_fallen, Tp, KP, pidx, peak, keep_from, halves):
     """Member b of :func:`run_gemm` stepped by :func:`run` to the end of its next step that crosses nothing
     (True: it rejoins the matrix-matrix steps) or to whatever else ends it (its code set); its outputs and
     events appended to those of this call."""
@@ -702,7 +743,7 @@ def alone(b, fresh, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, 
     res = run(t[b], t_end[b], Y[b], M[b], t_out[b, :n_t_out[b]], i_out[b], every[b], H, PhiT, gam, AT, c, G, g0, GA,
               Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t[b, o:], out_y[b, o:],
               ev_t[b, e:], ev_slot[b, e:], ev_from[b, e:], ev_to[b, e:], ev_group[b, e:], counters[b:b + 1],
-              fallen[b], W, work, fresh, True, Tp, KP, pidx, peak[b], keep_from[b])
+              fallen[b], W, work, fresh, True, Tp, KP, pidx, peak[b], keep_from[b], halves)
     state, t[b], M[b], i_out[b] = res[0], res[1], res[2], res[3]
     n_out[b], n_ev[b], n_fallen[b] = o + res[4], e + res[5], res[6]
     if state == REJOIN:
@@ -713,7 +754,7 @@ def alone(b, fresh, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, 
 
 def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d,
              Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group,
-             counters, fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, Tp, KP, pidx, peak, keep_from):
+             counters, fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, Tp, KP, pidx, peak, keep_from, halves):
     """:func:`run_batch` with the members in one mode stepped together: the
     step of every member of mode m whose step crosses nothing is one
     matrix-matrix product ``Y[group] Phi(h)' + gamma`` (BLAS's), and the
@@ -738,7 +779,8 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
         n_out[b], n_ev[b], n_fallen[b] = 0, 0, 0
         if alone(b, True, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb,
                  inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to,
-                 ev_group, counters, fallen, W, work, code, n_out, n_ev, n_fallen, Tp, KP, pidx, peak, keep_from):
+                 ev_group, counters, fallen, W, work, code, n_out, n_ev, n_fallen, Tp, KP, pidx, peak, keep_from,
+                 halves):
             pool[n_pool] = b
             n_pool += 1
     for k in range(n_pool):
@@ -792,7 +834,7 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                 elif alone(b, False, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0,
                            GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y,
                            ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work, code, n_out,
-                           n_ev, n_fallen, Tp, KP, pidx, peak, keep_from):
+                           n_ev, n_fallen, Tp, KP, pidx, peak, keep_from, halves):
                     affine_t(ST[M[b]], Y[b], S0[M[b]], V[b])
                 else:
                     continue  # its run ended, or it waits for its caller (a switch, a buffer full)
@@ -835,7 +877,7 @@ def _register():
     implement(affine_t, _affine_t_loops)
     implement(product_t, _product_t_loops)
     for func in (series, coefficients, poly, falling_root, hermite, first_root, guard_series, derivative, evaluate,
-                 violated, emit, turning_peaks, screen, _guards_at_start, _first_crossing, _requested_outputs,
+                 state_at, violated, emit, turning_peaks, screen, _guards_at_start, _first_crossing, _requested_outputs,
                  _fallen_at, _resolve, _bounces_below_tolerance, run, alone):
         implement(func, func)
 
@@ -907,7 +949,8 @@ class ModeTable:
         shapes = {"H": (), "look": (), "PhiT": (n, n), "gam": (n,), "AT": (n, n), "c": (n,), "G": (ns, n),
                   "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "Gd": (ns, 3, n + 1), "Fb": (ns, 6), "inv_d": (n + 1,),
                   "Tg": (ns, MAX_TERMS, n + 1), "KT": (), "settleT": (n, n), "ST": (n, 5 * ns), "S0": (5 * ns,),
-                  "Tp": (len(self.turning), MAX_TERMS, n + 1), "KP": ()}
+                  "Tp": (len(self.turning), MAX_TERMS, n + 1), "KP": (), "HalfT": (HALVINGS, n, n),
+                  "half_gam": (HALVINGS, n), "KH": ()}
         old = getattr(self, "H", None)
         for name, shape in shapes.items():
             new = np.zeros((capacity, *shape))
@@ -966,13 +1009,17 @@ class ModeTable:
         G, g0 = self._guards(key)
         # made from these arrays and the step's parameters alone: a new system object with the same matrices
         # (system.at at the same condition again) reuses them (content_cache)
-        h, E, inv_d, KT, Gd, Fb, Tg = _MADE.made(content_key("mode", self.step, self.span, self.sampling, A, c, G, g0),
-                                                 lambda: self._exponential(A, c, G, g0, key))
+        h, E, halves, inv_d, KT, Gd, Fb, Tg = _MADE.made(
+            content_key("mode", self.step, self.span, self.sampling, A, c, G, g0),
+            lambda: self._exponential(A, c, G, g0, key))
         check_steps(self.span / h, f"the exact solver's step of {h:.3g} in mode {system.mode_names(key)} (its "
                     f"fastest motion) over {self.span:.6g}", "shorten t_end")
         self.inv_d[m], self.KT[m], self.Gd[m], self.Fb[m], self.Tg[m] = inv_d, KT, Gd, Fb, Tg
         self.H[m], self.look[m] = h, 1e-7 * system._time_scale(key)
         self.PhiT[m], self.gam[m], self.AT[m], self.c[m] = E[:n, :n].T, E[:n, n], A.T, c
+        self.KH[m] = len(halves)
+        if len(halves):
+            self.HalfT[m], self.half_gam[m] = halves[:, :n, :n].transpose(0, 2, 1), halves[:, :n, n]
         self.G[m], self.g0[m], self.GA[m], self.Gc[m] = G, g0, G @ A, G @ c
         rows = self.screen_rows(m)
         self.ST[m], self.S0[m] = rows[:, :n].T, rows[:, n]
@@ -991,8 +1038,8 @@ class ModeTable:
 
     def _exponential(self, A, c, G, g0, key):
         """What a mode's arrays are made of from its matrices, the guards (G, g0) and the step's parameters
-        alone: (h, exp([[A, c], [0, 0]] h), the balancing's 1 / d, and :meth:`_guard_series`' K, rows, bounds
-        and Taylor rows)."""
+        alone: (h, exp([[A, c], [0, 0]] h), its halvings (:meth:`_halvings`), the balancing's 1 / d, and
+        :meth:`_guard_series`' K, rows, bounds and Taylor rows)."""
         import scipy.linalg
 
         system, n = self.system, self.n
@@ -1017,7 +1064,22 @@ class ModeTable:
         E = scipy.linalg.expm(B) * d[:, None] / d[None, :]
         Tg = np.zeros(self.Tg.shape[1:])
         KT, Gd, Fb = self._guard_series(np.hstack([G, g0[:, None]]) * d, B, 1.0 / d, Tg)
-        return float(h), E, 1.0 / d, KT, Gd, Fb, Tg
+        halves = self._halvings(B, d) if n >= HALVING_STATES else np.zeros((0, n + 1, n + 1))
+        return float(h), E, halves, 1.0 / d, KT, Gd, Fb, Tg
+
+    @staticmethod
+    def _halvings(B, d):
+        """exp(B / 2^q) for q = 1 ... HALVINGS (B a mode's balanced [[A, c], [0, 0]] h, d its balancing),
+        unbalanced: the last made by expm, each other the square of the next, the squaring phase of expm's
+        own scaling and squaring, so each is within its rounding of exp(B / 2^q)."""
+        import scipy.linalg
+
+        out = np.empty((HALVINGS, len(d), len(d)))
+        F = scipy.linalg.expm(B / 2.0 ** HALVINGS)
+        for q in range(HALVINGS - 1, -1, -1):
+            out[q] = F * d[:, None] / d[None, :]
+            F = F @ F
+        return out
 
     def turning_rows(self, m):
         """The Taylor series in s over mode m's step of each coordinate in ``turning`` (KP[m] terms, rows
@@ -1339,7 +1401,7 @@ class Propagator:
             loop(active, t, t_end, Y, M, t_out, n_t_out, i_out, every, tab.H, tab.PhiT, tab.gam, tab.AT, tab.c, tab.G,
                 tab.g0, tab.GA, tab.Gc, tab.Gd, tab.Fb, tab.inv_d, tab.Tg, tab.KT, tab.settleT, tab.has_settle, tab.trans_built(), tab.look, tab.ng, self.chatter, out_t, out_y,
                 *ev, counters, fallen, self._W, self._work, code, n_out, n_ev, n_fallen, tab.ST, tab.S0, tab.Tp, tab.KP,
-                tab.turning, peak, keep)
+                tab.turning, peak, keep, (tab.HalfT, tab.half_gam, tab.KH))
             again, grow = [], False
             for b in active:
                 ts[b].append(out_t[b, :n_out[b]].copy())
