@@ -151,9 +151,9 @@ def bench_summary_reading(repeat):
         samples = np.mean([len(r.t) for r, _ in records])
         rows[f"summary-reading-{label}"] = dict(
             ours_s=t_ours / len(records), baseline_s=t_base / len(records), error=err, baseline_error=0.0,
-            note=f"{records[0][0].y.shape[1]} states, classify CPU s per history on the batch's 64 records ({samples:.0f} "
-                 f"samples of {len(records[0][0].info['coordinates'])} coordinates each); baseline one scipy "
-                 f"CubicHermiteSpline per coordinate; kinds, reasons and event patterns "
+            note=f"{records[0][0].y.shape[1]} states, classify CPU s per history on the batch's 64 records "
+                 f"({samples:.0f} samples of {len(records[0][0].info['coordinates'])} coordinates each); baseline "
+                 f"one scipy CubicHermiteSpline per coordinate; kinds, reasons and event patterns "
                  f"{'all the same' if same else 'DIFFER'}; verdicts {sorted({r.kind for r in new})}; load average "
                  f"{os.getloadavg()[0]:.1f}")
     return rows

@@ -40,7 +40,8 @@ def scipy_curves(sol):
     keep = np.concatenate(([True], np.diff(sol.t) > 0))
     t = sol.t[keep]
     y = sol.y[keep]
-    return t, [CubicHermiteSpline(t, y[:, 0], y[:, 1]), CubicHermiteSpline(t, y[:, 2], y[:, 3]), CubicSpline(t, y[:, 4])]
+    return t, [CubicHermiteSpline(t, y[:, 0], y[:, 1]), CubicHermiteSpline(t, y[:, 2], y[:, 3]),
+               CubicSpline(t, y[:, 4])]
 
 
 def magnitude(curve, times, nu=0):

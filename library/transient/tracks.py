@@ -69,27 +69,32 @@ def _quadratic_roots(a0, a1, a2):
         return np.where((df != 0) & (np.abs(step) < np.abs(s)), s - step, s), real
 
 
-def _turning_points(c, knots, rates):
-    """(rows, times) of the zero slope of every piece of every row of c (rows, 4, pieces) on the knots, in
-    the piece's closed interval, from the rates at the knots; sorted by row and time, a root at a shared
-    knot or a double root left twice.
+def _one_side(c1, rates, h):
+    """(rows, pieces): True where the piece's slope stays on one side of zero by more than round-off.
+
+    The slope's Bernstein coefficients over each piece are the rates at its ends and c2 + c1 h between; a
+    piece whose three stay on one side of zero by more than round-off of the row's largest (1e-9 of it
+    against a rounding of a few parts in 1e16) has no turn, and no root the quadratic formula could put
+    inside it."""
+    middle = rates[:, :-1] + c1 * h
+    scale = np.maximum(np.maximum(rates.max(axis=1, initial=0.0), -rates.min(axis=1, initial=0.0)),
+                       np.maximum(middle.max(axis=1, initial=0.0), -middle.min(axis=1, initial=0.0)))
+    margin = 1e-9 * scale[:, None]
+    above, below = rates > margin, rates < -margin
+    return ((above[:, :-1] & above[:, 1:] & (middle > margin))
+            | (below[:, :-1] & below[:, 1:] & (middle < -margin)))
+
+
+def _turning_points(c, knots, h, rates):
+    """(rows, times) of the zero slope of every piece: c the power coefficients (c0, c1, c2, c3), each (rows,
+    pieces), on the knots, h their steps, rates the slopes at the knots; roots in the piece's closed interval,
+    sorted by row and time, a root at a shared knot or a double root left twice.
 
     The slope's roots are scipy's (:func:`_quadratic_roots`); a piece whose slope is constant has none (a
     touch at a knot is the neighbour's root, and a piece without slope has no turn)."""
-    h = np.diff(knots)
-    # the slope's Bernstein coefficients over each piece: the rates at its ends and c2 + c1 h between; a
-    # piece whose three stay on one side of zero by more than round-off of the row's largest (1e-9 of it
-    # against a rounding of a few parts in 1e16) has no turn, and no root the quadratic formula could put
-    # inside it: the pieces left are the few the formula is worked on
-    middle = c[:, 2] + c[:, 1] * h
-    scale = np.maximum(np.maximum(rates.max(axis=1), -rates.min(axis=1)),
-                       np.maximum(middle.max(axis=1), -middle.min(axis=1)))
-    margin = 1e-9 * scale[:, None]
-    above, below = rates > margin, rates < -margin
-    one_side = ((above[:, :-1] & above[:, 1:] & (middle > margin))
-                | (below[:, :-1] & below[:, 1:] & (middle < -margin)))
+    one_side = _one_side(c[1], rates, h)  # the pieces left are the few the formula is worked on
     rows, pieces = np.nonzero(~one_side)  # in order of row, then of piece
-    s, real = _quadratic_roots(c[rows, 0, pieces] * 3.0, c[rows, 1, pieces] * 2.0, c[rows, 2, pieces])
+    s, real = _quadratic_roots(c[0][rows, pieces] * 3.0, c[1][rows, pieces] * 2.0, c[2][rows, pieces])
     t = s + knots[pieces]
     t[~(real & (knots[pieces] <= t) & (t <= knots[pieces + 1]))] = np.inf
     t = np.column_stack([np.minimum(t[0], t[1]), np.maximum(t[0], t[1])])  # each piece's in order
@@ -122,24 +127,39 @@ class Tracks:
             samples = samples[keep]
         samples = np.ascontiguousarray(samples.T)
         k, h = len(columns), np.diff(self.t)
-        self.x, self.v = samples[:k], np.empty_like(samples[:k])
-        self.v[rated] = samples[k:]
-        self.c = np.empty((k, 4, len(h)))
+        self.h = h
+        self.x = samples[:k]
+        self.v = samples[k:] if len(rated) == k else np.empty_like(self.x)
+        if len(rated) < k:
+            self.v[rated] = samples[k:]
+        # the power coefficients of every piece, (c0, c1, c2, c3) each (coordinates, pieces): c3 and c2 are the
+        # samples and rates at the piece's start, c1 and c0 of the Hermite cubic made as scipy's makes them
+        c0, c1 = np.empty((k, len(h))), np.empty((k, len(h)))
+        self.c = c0, c1, self.v[:, :-1], self.x[:, :-1]
         splined = [j for j in range(k) if j not in rated]
-        if rated:  # the Hermite cubics through the samples with the rates for slopes, as scipy's makes them
-            rows = rated if splined else slice(None)
-            x, v = self.x[rows], self.v[rows]
-            slope = np.diff(x, axis=1) / h
-            lean = (v[:, :-1] + v[:, 1:] - 2 * slope) / h
-            self.c[rows, 0], self.c[rows, 1] = lean / h, (slope - v[:, :-1]) / h - lean
-            self.c[rows, 2], self.c[rows, 3] = v[:, :-1], x[:, :-1]
+        if rated:
+            self._hermite(rated if splined else slice(None))
         for j in splined:  # the spline solves for the rates
-            self.c[j] = CubicSpline(self.t, self.x[j]).c
-            i = _pieces(self.t, self.t)
-            self.v[j] = _power_sum(*self.c[j][:, i], self.t - self.t[i], 1)
+            c0[j], c1[j], self.v[j, :-1], _ = CubicSpline(self.t, self.x[j]).c
+            self.v[j, -1] = _power_sum(c0[j, -1], c1[j, -1], self.v[j, -2], self.x[j, -2], h[-1], 1)
         self._tracks = [Track(self, j) for j in range(len(columns))]
         self._turns = self._integrals = None
         self._spans, self._averages, self._rate_spans = {}, {}, {}
+
+    def _hermite(self, rows):
+        """c0 and c1 of the rows' Hermite cubics through their samples with their rates for slopes, as scipy's
+        CubicHermiteSpline makes them."""
+        x, v, h, (c0, c1) = self.x[rows], self.v[rows], self.h, self.c[:2]
+        slope = x[:, 1:] - x[:, :-1]
+        slope /= h
+        lean = v[:, :-1] + v[:, 1:]
+        lean -= 2 * slope
+        lean /= h
+        c0[rows] = lean / h
+        slope -= v[:, :-1]
+        slope /= h
+        slope -= lean
+        c1[rows] = slope
 
     def __len__(self):
         return len(self._tracks)
@@ -154,19 +174,19 @@ class Tracks:
         """Every coordinate (nu = 0), its rate (1) or its curvature (2) at the times t: (coordinates, *t.shape)."""
         t = np.asarray(t, dtype=float)
         i = _pieces(self.t, t)
-        return _power_sum(*np.moveaxis(self.c[:, :, i], 1, 0), t - self.t[i], nu)
+        return _power_sum(*(c[:, i] for c in self.c), t - self.t[i], nu)
 
     def turns(self):
         """(offsets, times, values, signs) of every coordinate's local extrema over the record: those of
         coordinate j at [offsets[j], offsets[j + 1]), times increasing, +1 for a maximum, -1 for a minimum."""
         if self._turns is None:  # once: readers ask for many windows
-            rows, t = _turning_points(self.c, self.t, self.v)
+            rows, t = _turning_points(self.c, self.t, self.h, self.v)
             new = np.ones(len(t), dtype=bool)
             new[1:] = (rows[1:] != rows[:-1]) | (t[1:] != t[:-1])
             rows, t = rows[new], t[new]
             i = _pieces(self.t, t)
             s = t - self.t[i]
-            parts = np.moveaxis(self.c[rows, :, i], 1, 0)
+            parts = [c[rows, i] for c in self.c]
             curvature = _power_sum(*parts, s, 2)
             turn = curvature != 0  # an inflection with zero slope is no extremum
             values = _power_sum(*(p[turn] for p in parts), s[turn], 0)
@@ -211,10 +231,10 @@ class Tracks:
                 self._averages[key] = self(t0)
                 return self._averages[key]
             if self._integrals is None:  # (pieces, coordinates): a window's rows summed in order by one reduce
-                self._integrals = np.ascontiguousarray(_antiderivative(*np.moveaxis(self.c, 1, 0), np.diff(self.t)).T)
+                self._integrals = np.ascontiguousarray(_antiderivative(*self.c, self.h).T)
             ia, ib = _pieces(self.t, [t0, t1])
-            fa = _antiderivative(*self.c[:, :, ia].T, t0 - self.t[ia])
-            fb = _antiderivative(*self.c[:, :, ib].T, t1 - self.t[ib])
+            fa = _antiderivative(*(c[:, ia] for c in self.c), t0 - self.t[ia])
+            fb = _antiderivative(*(c[:, ib] for c in self.c), t1 - self.t[ib])
             if ia == ib:
                 total = fb - fa
             else:
@@ -240,13 +260,14 @@ class Track:
     def __init__(self, tracks, j):
         self.tracks, self.row = tracks, j
         self.name, self.quantity = tracks.names[j], tracks.quantities[j]
-        self.t, self.x, self.v, self.c = tracks.t, tracks.x[j], tracks.v[j], tracks.c[j]
+        self.t, self.x, self.v = tracks.t, tracks.x[j], tracks.v[j]
+        self.c = tuple(c[j] for c in tracks.c)  # (c0, c1, c2, c3) of its pieces
 
     def __call__(self, t, nu=0):
         """The coordinate (nu = 0), its rate (1) or its curvature (2) at the times t."""
         t = np.asarray(t, dtype=float)
         i = _pieces(self.t, t)
-        return _power_sum(*self.c[:, i], t - self.t[i], nu)
+        return _power_sum(*(c[i] for c in self.c), t - self.t[i], nu)
 
     def crossings(self, level, direction, t0, t1):
         """Times in [t0, t1] at which the curve passes ``level`` upward (+1),
@@ -255,7 +276,7 @@ class Track:
         x = self.t
         i0 = max(int(np.searchsorted(x, t0, side="right")) - 2, 0)
         i1 = min(int(np.searchsorted(x, t1, side="left")) + 1, len(x) - 1)
-        c, h = self.c[:, i0:i1].copy(), np.diff(x[i0:i1 + 1])
+        c, h = np.array([c[i0:i1] for c in self.c]), np.diff(x[i0:i1 + 1])
         # a piece whose Bezier hull (its Bernstein coefficients over the piece) stays off the level
         # beyond round-off has no root there: made a constant off the level, which has none either, and
         # costs the root finder nothing (the others are the cubics it solves, each by an eigenproblem)
