@@ -671,7 +671,8 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
         if n_out + 1 >= cap_out:
             return OUT_FULL, t, m, i_out, n_out, n_ev, 0
         if s_first > 1.0:
-            turning_peaks(Tp, KP, pidx, m, y, y_new, frac, h, peak, a, a2)
+            if peak.shape[0] and KP[m] >= 3:  # a call passes 11 arrays: 70 ns, a fifth of a plain step at 6 states
+                turning_peaks(Tp, KP, pidx, m, y, y_new, frac, h, peak, a, a2)
             t = t_next
             y[:] = y_new
             g[:] = gn
@@ -845,6 +846,9 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
 
 
 _KERNELS = {}
+#: The functions every step calls, inlined with the matrix-vector products: a plain step of Fig. 2 (6 states, two
+#: guards) 0.39 -> 0.24 us, its kernel 4.2 -> 3.0 ms (435 switches in 600 s), identical to the bit
+_INLINED = (hermite, emit, screen)
 _REGISTERED = []  # the module's functions made numba's overloads (once a process)
 
 
@@ -866,20 +870,22 @@ def _register():
 
     from numba.extending import overload
 
-    def implement(func, by):
+    def implement(func, by, inline=False):
         @functools.wraps(func)  # the typing function must show func's signature
         def typing(*args):
             return by
 
-        overload(func, jit_options={"cache": True})(typing)
+        # inline: made part of its caller by LLVM (the same arithmetic), where numba then drops the reference
+        # counting of the arrays passed (each counted in and out, atomically, at every call)
+        overload(func, jit_options={"cache": True, "forceinline": inline})(typing)
 
-    implement(affine, _affine_loops)
-    implement(affine_t, _affine_t_loops)
-    implement(product_t, _product_t_loops)
+    implement(affine, _affine_loops, True)
+    implement(affine_t, _affine_t_loops, True)
+    implement(product_t, _product_t_loops, True)
     for func in (series, coefficients, poly, falling_root, hermite, first_root, guard_series, derivative, evaluate,
                  state_at, violated, emit, turning_peaks, screen, _guards_at_start, _first_crossing, _requested_outputs,
                  _fallen_at, _resolve, _bounces_below_tolerance, run, alone):
-        implement(func, func)
+        implement(func, func, func in _INLINED)
 
 
 def kernel(compiled=None, gemm=False):
