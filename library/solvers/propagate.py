@@ -1403,22 +1403,23 @@ class Propagator:
         results = [None] * B
         active = np.arange(B, dtype=np.int64)
         loop = self._gemm if B > 1 else self._run
+        trans = tab.trans_built()  # the table does not change in this loop (another thread's builds: not yet used)
         while active.size:
             loop(active, t, t_end, Y, M, t_out, n_t_out, i_out, every, tab.H, tab.PhiT, tab.gam, tab.AT, tab.c, tab.G,
-                tab.g0, tab.GA, tab.Gc, tab.Gd, tab.Fb, tab.inv_d, tab.Tg, tab.KT, tab.settleT, tab.has_settle, tab.trans_built(), tab.look, tab.ng, self.chatter, out_t, out_y,
+                tab.g0, tab.GA, tab.Gc, tab.Gd, tab.Fb, tab.inv_d, tab.Tg, tab.KT, tab.settleT, tab.has_settle, trans, tab.look, tab.ng, self.chatter, out_t, out_y,
                 *ev, counters, fallen, self._W, self._work, code, n_out, n_ev, n_fallen, tab.ST, tab.S0, tab.Tp, tab.KP,
                 tab.turning, peak, keep, (tab.HalfT, tab.half_gam, tab.KH))
             again, grow = [], False
             for b in active:
                 ts[b].append(out_t[b, :n_out[b]].copy())
                 ys[b].append(out_y[b, :n_out[b]].copy())
-                last = None
-                for k in range(n_ev[b]):
-                    if ev[4][b, k] != last:
+                last, keys = None, tab.keys
+                # as lists: an element of an array read in Python is a new numpy scalar (Fig. 2: 435 events, 1 ms)
+                for t_s, slot, before, after, group in zip(*(e[b, :n_ev[b]].tolist() for e in ev)):
+                    if group != last:
                         instants[b].append([])
-                        last = ev[4][b, k]
-                    instants[b][-1].append((ev[0][b, k], int(ev[1][b, k]), tab.keys[ev[2][b, k]],
-                                            tab.keys[ev[3][b, k]]))
+                        last = group
+                    instants[b][-1].append((t_s, slot, keys[before], keys[after]))
                 made[b] += n_ev[b]
                 if code[b] in (OUT_FULL, EVENTS_FULL) and made[b] > budget[b]:
                     # past the caller's limit on switches (at most cap_ev more than it): stopped where it is, for
