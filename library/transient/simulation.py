@@ -555,7 +555,7 @@ class _Member:
 
     def _advance(self, seg):
         system, events = self.system, self.events
-        comps, ng = system.switching.components, system.switching.n_guards
+        ng = system.switching.n_guards
         self.nfev += seg.nfev
         # copies of views: a back end's output may be a view of a buffer sized for many more steps
         # (scikit-sundae preallocates one per solve, 16 KB for two states), which a view keeps alive
@@ -563,18 +563,8 @@ class _Member:
         y_seg = seg.y[1:] if seg.y.base is None else seg.y[1:].copy()
         if self.record != "full":
             t_seg, y_seg = self._kept(seg, t_seg, y_seg)
-        names = self.names  # (component, before, after) of a switch (slot, key before, key after), once each
         try:
-            for instant in seg.instants:  # switches the back end resolved on its way
-                for t_s, *switch in instant:
-                    logged = names.get(tuple(switch))
-                    if logged is None:
-                        slot, before, after = switch
-                        j = system.guard_owner(slot)[0]
-                        logged = names[tuple(switch)] = (comps[j].name, comps[j].modes[before[j]],
-                                                         comps[j].modes[after[j]])
-                    events.add(t_s, *logged)
-                self.switched(instant[0][0])
+            self._log(seg.instants)
         except ChatteringError as exc:  # the output stops where the run did
             self.ts.append(t_seg[t_seg <= exc.t])
             self.ys.append(y_seg[t_seg <= exc.t])
@@ -600,6 +590,28 @@ class _Member:
             return
         self.key, self.y = _resolve(system, self.key, seg.slots, t, y, events, self.chatter)
         self.switched(t)
+
+    def _log(self, instants):
+        """Log the switches a back end resolved on its way, instant by instant, each instant followed by the
+        limits on chattering (:meth:`switched`, called where one may be reached: past max_events, or an
+        instant within min_dwell of the last; at any other the count of rapid switches restarts, below
+        max_rapid_events, which is at least 1)."""
+        system, events, names = self.system, self.events, self.names
+        comps, add, count = system.switching.components, events.add, len(events)
+        for instant in instants:
+            for t_s, slot, before, after in instant:
+                logged = names.get((slot, before, after))  # (component, before, after) of a (slot, key before, after)
+                if logged is None:
+                    j = system.guard_owner(slot)[0]
+                    logged = names[slot, before, after] = (comps[j].name, comps[j].modes[before[j]],
+                                                           comps[j].modes[after[j]])
+                add(t_s, *logged)
+            count += len(instant)
+            t = instant[0][0]
+            if count > self.max_events or (self.last_switch is not None and t - self.last_switch < self.min_dwell):
+                self.switched(t)
+            else:
+                self.rapid, self.last_switch = 0, t
 
     def _kept(self, seg, t_seg, y_seg):
         """The samples of a segment that ``record`` keeps (see :func:`simulate`);

@@ -67,7 +67,11 @@ class EventLog(Sequence):
         """Append the switch of ``component`` from ``before`` to ``after`` at ``t`` (what :meth:`append` of an
         :class:`Event` does, without making one: a run logs its switches by the thousand)."""
         self._t.append(t)
-        self._codes.extend((self._code(component), self._code(before), self._code(after)))
+        index = self._index
+        if component in index and before in index and after in index:  # the usual case, without three calls
+            self._codes.extend((index[component], index[before], index[after]))
+        else:
+            self._codes.extend((self._code(component), self._code(before), self._code(after)))
 
     def extend(self, events):
         for e in events:
