@@ -13,7 +13,8 @@ are below round-off (a few tens of matrix-vector products, no matrix
 exponential). A guard is then the scalar polynomial ``sum_k (G W_k) s^k``
 whose root a Newton iteration, kept inside a bracket and falling back to
 bisection, finds to round-off; its derivative is exact. The state at the switch
-is the same series.
+is the same series, summed from the nearest eighth of the step, which the
+mode's tables of Phi at h / 2, h / 4 and h / 8 reach (:func:`state_at`).
 
 Crossings cannot be missed between samples, whatever the step: over a step
 the guard is an exact exponential-polynomial, whose values and rates at both
