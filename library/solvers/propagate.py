@@ -114,8 +114,19 @@ def product_t(MT, x, out):
     np.dot(MT.T, x, out=out)
 
 
+def assign(out, x):
+    """out[:] = x; in numba a loop, as numba's slice assignment checks shapes and overlap at every call (with
+    the products' own, 0.7 ms of Fig. 2's 3.2 ms step loop)."""
+    out[:] = x
+
+
+def _assign_loops(out, x):
+    for i in range(out.shape[0]):
+        out[i] = x[i]
+
+
 def _affine_t_loops(MT, x, b, out):
-    out[:] = b
+    assign(out, b)
     for j in range(MT.shape[0]):
         xj = x[j]
         for i in range(MT.shape[1]):
@@ -375,7 +386,7 @@ def emit(out_t, out_y, n_out, t, y, peak, keep_from):
     if t < keep_from:
         return n_out
     out_t[n_out] = t
-    out_y[n_out, :] = y
+    assign(out_y[n_out], y)
     return n_out + 1
 
 def turning_peaks(Tp, KP, pidx, m, y0, y1, frac, h, peak, a, b):
@@ -675,9 +686,9 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
             if peak.shape[0] and KP[m] >= 3:  # a call passes 11 arrays: 70 ns, a fifth of a plain step at 6 states
                 turning_peaks(Tp, KP, pidx, m, y, y_new, frac, h, peak, a, a2)
             t = t_next
-            y[:] = y_new
-            g[:] = gn
-            dg[:] = dgn
+            assign(y, y_new)
+            assign(g, gn)
+            assign(dg, dgn)
             on[:] = False
             if every or last or (i_out < t_out.shape[0] and t_out[i_out] == t):
                 n_out = emit(out_t, out_y, n_out, t, y, peak, -np.inf if last else keep_from)
@@ -883,6 +894,7 @@ def _register():
     implement(affine, _affine_loops, True)
     implement(affine_t, _affine_t_loops, True)
     implement(product_t, _product_t_loops, True)
+    implement(assign, _assign_loops, True)
     for func in (series, coefficients, poly, falling_root, hermite, first_root, guard_series, derivative, evaluate,
                  state_at, violated, emit, turning_peaks, screen, _guards_at_start, _first_crossing, _requested_outputs,
                  _fallen_at, _resolve, _bounces_below_tolerance, run, alone):
