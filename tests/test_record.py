@@ -45,8 +45,9 @@ def test_a_summary_keeps_the_verdict_peaks_and_final_state_of_the_full_record(st
     reading = classify(full, spectra=False)  # the full record's reading of the same second half
     assert summary.verdict.kind == reading.kind == "limit_cycle"
     assert summary.response() is summary.verdict and summary.info["verdict"]["kind"] == "limit_cycle"
-    # the spline readings of two samplings of one trajectory: frequency and amplitude to 1e-4 (at 10 samples
-    # a cycle the frequency read 1.6e-4 off; these are 40)
+    # the spline readings of two samplings of one trajectory: frequency to 1e-4 (at 10 samples a cycle the
+    # frequency read 1.6e-4 off; these are 20 and 40). The summary's amplitudes are exact, the full record's a
+    # spline through 40 samples a cycle of its fastest oscillation, 7e-5 off for the fastest mode measured
     assert math.isclose(summary.verdict.frequency_hz, reading.frequency_hz, rel_tol=1e-4)
     for name, a in reading.amplitude.items():
         assert math.isclose(summary.verdict.amplitude[name], a, rel_tol=1e-4, abs_tol=1e-9)
@@ -84,8 +85,8 @@ def test_a_limit_cycle_is_read_at_every_sampling_of_its_summary(stabilator, monk
     from aeroelastic.solvers import propagate
 
     readings = []
-    for points in (10.0, 40.0, 80.0):
-        monkeypatch.setattr(propagate, "POINTS_PER_CYCLE", points)
+    for points in (10.0, 20.0, 80.0):
+        monkeypatch.setattr(propagate, "MOTION_POINTS_PER_CYCLE", points)
         monkeypatch.setattr(propagate, "_MADE", propagate.ContentCache())
         sols = simulate_batch(case.compile(), T_END, [{"spindle.pitch": f"{a}deg"} for a in (8.222, 8.349)],
                               record="summary")
@@ -95,6 +96,10 @@ def test_a_limit_cycle_is_read_at_every_sampling_of_its_summary(stabilator, monk
     # the cycle's frequency from the crossing times, roots of spline pieces: to 1e-6 at 10 samples a cycle
     for a, b in zip(readings[0], readings[2]):
         assert math.isclose(a.frequency_hz, b.frequency_hz, rel_tol=1e-6)
+        # the amplitudes are exact at any sampling (turning points on the trajectory): the states of two step
+        # sequences, which differ by the round-off of some 10^4 steps (1e-12 of the scale measured)
+        for name, amplitude in a.amplitude.items():
+            assert math.isclose(b.amplitude[name], amplitude, rel_tol=1e-10), name
 
 
 @pytest.mark.parametrize("confirm", [False, True])

@@ -133,4 +133,4 @@ class ExactBackend(Backend):
     @staticmethod
     def _segment(run):
         return Segment(run.t, run.y, None if run.outcome == "done" else run.slots, 0, run.instants, run.key,
-                       run.peak)
+                       run.peak, run.span)

@@ -50,7 +50,9 @@ magnitudes and, for each coordinate with a rate state, its turning points
 between samples: where the rate changes sign over a step, the coordinate's
 extremum on its own Taylor series over the step (rows made as the guards',
 :meth:`ModeTable.turning_rows`), found as a guard's root is
-(:func:`turning_peaks`).
+(:func:`turning_peaks`). The same turning points give such a coordinate's
+least and largest values from ``keep_from`` on (a Run's ``span``), exact,
+which its amplitude in a summary's verdict is read from.
 
 The same source runs compiled by numba or as plain Python over numpy arrays
 (``AEROELASTIC_NUMBA=0``, or numba missing): both do the same arithmetic up to
@@ -78,6 +80,13 @@ MAX_TERMS = 60
 #: 3.3e-4 low (2e-6 at 20) with every switch time unchanged to 1e-13 s, and the same readings of a dense record
 #: agreed to 1e-13.
 POINTS_PER_CYCLE = 40.0
+#: The same with ``sampling="motion"`` (a summary's, its verdict read from its second half): the amplitudes are
+#: then exact (the coordinates' turning points on the trajectory, :func:`turning_peaks`), the rest of the
+#: reading (crossing times, the returns' states, the envelope) a Hermite cubic through the samples, within
+#: (2 pi / 20)^4 / 384 = 2.5e-5 of the least-damped oscillation's amplitude at 20: forty times below the reading's
+#: tolerance (1e-3), where 10 would leave 2.5. On the 64 stabilator starts, the verdicts and periods at 10, 20 and
+#: 80 agreed, the frequencies to 6e-9 and the amplitudes to 1.3e-12.
+MOTION_POINTS_PER_CYCLE = 20.0
 SERIES_GROWTH = 100.0
 #: Taylor terms of a guard over a step evaluated exactly in the bound of its fourth derivative (the rest bounded in
 #: norm): a fifth to a half of a stiff step's series
@@ -378,46 +387,82 @@ def violated(m, y, AT, c, G, g0, GA, Gc, look, ng, r, g, d1, d2, out):
     return count
 
 def emit(out_t, out_y, n_out, t, y, peak, keep_from):
-    """Output row n_out = (t, y) unless t < keep_from, the magnitudes of y into ``peak`` when it has their
-    number of entries (else it is empty); the number of rows."""
+    """Output row n_out = (t, y) unless t < keep_from; the number of rows. When ``peak`` has three entries a
+    state (else it is empty) the magnitudes of y go into peak[:n] and, from keep_from on, y into the window's
+    least and largest values, peak[n:2n] and peak[2n:]."""
+    n = y.shape[0]
     if peak.shape[0]:
-        for i in range(y.shape[0]):
+        for i in range(n):
             peak[i] = max(peak[i], abs(y[i]))
     if t < keep_from:
         return n_out
+    if peak.shape[0]:
+        for i in range(n):
+            _extend(peak, i, y[i])
     out_t[n_out] = t
     assign(out_y[n_out], y)
     return n_out + 1
 
-def turning_peaks(Tp, KP, pidx, m, y0, y1, frac, h, peak, a, b):
-    """The turning points of the coordinates pidx[:, 0] over a step of mode m from y0 to y1 (a fraction frac
-    of its step h) into ``peak`` (when it has an entry per state): where a coordinate's rate, the state
-    pidx[:, 1], changes sign, its extremum on the exact trajectory, a root of the rate's Taylor series in
-    s (the coordinate's own, rows Tp[m], KP[m] terms: :meth:`ModeTable.turning_rows`) found as the guards'
-    are (:func:`falling_root`); none in a mode without that series (KP[m] == 0). A turn whose cubic
-    through the two samples' values and rates (Hermite's) stays within half the peak so far is not
-    looked at: its extremum passes the peak only where the cubic is off by half the swing, a swing
+def turning_peaks(Tp, KP, pidx, m, y0, y1, frac, h, peak, a, b, t, keep_from):
+    """The turning points of the coordinates pidx[:, 0] over a step of mode m from y0 at t to y1 (a fraction
+    frac of its step h) into ``peak`` (when it has its three entries a state, :func:`emit`'s): where a
+    coordinate's rate, the state pidx[:, 1], changes sign, its extremum on the exact trajectory, a root of the
+    rate's Taylor series in s (the coordinate's own, rows Tp[m], KP[m] terms: :meth:`ModeTable.turning_rows`)
+    found as the guards' are (:func:`falling_root`), into its magnitude's peak and, from keep_from on, its
+    window's least or largest value; on the step over keep_from, its value there too (the window's first).
+    A mode without that series (KP[m] == 0) makes the window's values of those coordinates NaN: they are
+    then the samples', not exact. A turn whose cubic through the two samples' values and rates (Hermite's)
+    stays within half the peak so far, and within the half of the window's range so far away from its side,
+    is not looked at: its extremum passes either only where the cubic is off by half the swing, a swing
     sampled about twice a cycle, whose turns the samples do not resolve anyway."""
-    K = int(KP[m])
-    if K < 3 or peak.shape[0] == 0:
+    if peak.shape[0] == 0:
         return
+    n = y0.shape[0]
+    window = t + frac * h >= keep_from
+    K = int(KP[m])
+    if K < 3:
+        if window:
+            for q in range(pidx.shape[0]):
+                peak[n + pidx[q, 0]] = np.nan
+        return
+    s0 = max((keep_from - t) / h, 0.0)  # where the window starts, as a fraction of the step
     for q in range(pidx.shape[0]):
         i, r = pidx[q, 0], pidx[q, 1]
+        if window and 0.0 < s0:
+            guard_series(Tp, m, q, K, y0, a)
+            _extend(peak, i, poly(a, K, 0, s0)[0])
         if not ((y0[r] > 0.0 and y1[r] <= 0.0) or (y0[r] < 0.0 and y1[r] >= 0.0)):
             continue
         w = frac * h
-        if y0[r] > 0.0:  # a maximum: the cubic's largest value
+        top = y0[r] > 0.0  # a maximum: the cubic's largest value
+        if top:
             guess = -hermite(-y0[i], -y1[i], -w * y0[r], -w * y1[r])[0]
         else:
             guess = hermite(y0[i], y1[i], w * y0[r], w * y1[r])[0]
-        if abs(guess) < 0.5 * peak[i]:
+        lo, hi = peak[n + i], peak[2 * n + i]
+        # the far half of the window's range from the turn's side (all of it while the window is empty)
+        near = window and (lo > hi or (guess >= 0.5 * (lo + hi) if top else guess <= 0.5 * (lo + hi)))
+        if abs(guess) < 0.5 * peak[i] and not near:
             continue
         guard_series(Tp, m, q, K, y0, a)  # the coordinate's Taylor coefficients, as a guard's from its rows
-        sign = 1.0 if y0[r] > 0.0 else -1.0
+        sign = 1.0 if top else -1.0
         for k in range(K - 1):  # the rate's series, d/ds of the coordinate's, falling through zero
             b[k] = sign * (k + 1) * a[k + 1]
         s = falling_root(b, K - 1, 0, 0.0, frac)
-        peak[i] = max(peak[i], abs(poly(a, K, 0, s)[0]))
+        value = poly(a, K, 0, s)[0]
+        peak[i] = max(peak[i], abs(value))
+        if window and s >= s0:
+            _extend(peak, i, value)
+
+
+def _extend(peak, i, value):
+    """The window's least and largest values of state i (peak[n + i], peak[2 n + i], n a third of peak's
+    length) made to include a value of its on the trajectory; a NaN (not exact) stays NaN."""
+    n = peak.shape[0] // 3
+    if value < peak[n + i]:
+        peak[n + i] = value
+    if value > peak[2 * n + i]:
+        peak[2 * n + i] = value
 
 
 def screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, watch, v, given):
@@ -683,8 +728,8 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
         if n_out + 1 >= cap_out:
             return OUT_FULL, t, m, i_out, n_out, n_ev, 0
         if s_first > 1.0:
-            if peak.shape[0] and KP[m] >= 3:  # a call passes 11 arrays: 70 ns, a fifth of a plain step at 6 states
-                turning_peaks(Tp, KP, pidx, m, y, y_new, frac, h, peak, a, a2)
+            if peak.shape[0]:  # a call passes 11 arrays: 70 ns, a fifth of a plain step at 6 states
+                turning_peaks(Tp, KP, pidx, m, y, y_new, frac, h, peak, a, a2, t, keep_from)
             t = t_next
             assign(y, y_new)
             assign(g, gn)
@@ -704,7 +749,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
             evaluate(W, K, s_first, y_sw)
         elif not state_at(m, y, s_first, h, PhiT, gam, AT, c, halves, W, scratch, y_sw):
             return NO_SERIES, t, m, i_out, n_out, n_ev, 0
-        turning_peaks(Tp, KP, pidx, m, y, y_sw, s_first, h, peak, a, a2)
+        turning_peaks(Tp, KP, pidx, m, y, y_sw, s_first, h, peak, a, a2, t, keep_from)
         n_fallen = _fallen_at(s_first, watch, n_watch, root, fallen)
         t = t_next
         y[:] = y_sw
@@ -838,7 +883,7 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                     ok = screen(m, Y[b], V[b, :nslot], u[:nslot], V[b, nslot:2 * nslot], u[nslot:2 * nslot], off,
                                 False, 1.0, h, g0[m], Gd, Fb, inv_d, Tg, KT, watch, V[b], True) == 0
                 if ok:
-                    turning_peaks(Tp, KP, pidx, m, Y[b], y_new, 1.0, h, peak[b], a, a2)
+                    turning_peaks(Tp, KP, pidx, m, Y[b], y_new, 1.0, h, peak[b], a, a2, t[b], keep_from[b])
                     t[b] = t[b] + h
                     Y[b, :] = y_new
                     V[b, :] = u
@@ -896,7 +941,7 @@ def _register():
     implement(product_t, _product_t_loops, True)
     implement(assign, _assign_loops, True)
     for func in (series, coefficients, poly, falling_root, hermite, first_root, guard_series, derivative, evaluate,
-                 state_at, violated, emit, turning_peaks, screen, _guards_at_start, _first_crossing, _requested_outputs,
+                 state_at, violated, emit, turning_peaks, _extend, screen, _guards_at_start, _first_crossing, _requested_outputs,
                  _fallen_at, _resolve, _bounces_below_tolerance, run, alone):
         implement(func, func, func in _INLINED)
 
@@ -1123,7 +1168,8 @@ class ModeTable:
 
     def _sampling_step(self, aug):
         """The default step of a mode: POINTS_PER_CYCLE samples of its fastest
-        oscillation, at most ``span / 200``, halved while the Taylor series over
+        oscillation (MOTION_POINTS_PER_CYCLE with ``sampling="motion"``), at
+        most ``span / 200``, halved while the Taylor series over
         a step would lose more than SERIES_GROWTH in its terms' growth.
 
         The crossings are found at any step (see the module docstring); the
@@ -1149,7 +1195,8 @@ class ModeTable:
             w = w[w.imag > 0.0]
             w = w[np.argmax(w.real)] if w.size else np.zeros(1)
         fastest = np.abs(w.imag).max(initial=0.0)
-        h = min(self.span / 200.0, 2 * np.pi / (POINTS_PER_CYCLE * fastest) if fastest > 0 else np.inf)
+        points = MOTION_POINTS_PER_CYCLE if self.sampling == "motion" else POINTS_PER_CYCLE
+        h = min(self.span / 200.0, 2 * np.pi / (points * fastest) if fastest > 0 else np.inf)
         probe = np.random.default_rng(0).normal(size=len(B))
         # the terms at h / 2^j are those at h times 2^-jk to the bit (a power of 2 scales every rounding alike,
         # short of underflow, far below the growth tested): the series is summed once and each halving read
@@ -1312,12 +1359,16 @@ class Run:
     slots : int array or None
     peak : (n,) array or None
         The largest magnitude of each state over the samples, those not kept
-        included (with ``keep_from`` of :meth:`Propagator.run_batch`).
+        included, and the coordinates' turning points (with ``keep_from`` of
+        :meth:`Propagator.run_batch`).
+    span : (2, n) array or None
+        Each state's least and largest value from ``keep_from`` on, NaN where
+        not exact (see :meth:`Propagator.run_batch`).
     """
 
-    def __init__(self, t, y, instants, key, outcome, slots, peak=None):
+    def __init__(self, t, y, instants, key, outcome, slots, peak=None, span=None):
         self.t, self.y, self.instants, self.key, self.outcome, self.slots = t, y, instants, key, outcome, slots
-        self.peak = peak
+        self.peak, self.span = peak, span
 
 
 _OUTCOMES = {DONE: "done", SWITCH: "switch", EXCEEDED: "exceeded"}
@@ -1385,12 +1436,17 @@ class Propagator:
         ``keep_from`` (a time per member, or None): the samples before it are
         not kept (a summary's first half) but for the switching point a run
         hands back and its end; each Run's ``peak`` is then the largest
-        magnitude of each state over all its samples (else None)."""
+        magnitude of each state over all its samples and its coordinates'
+        turning points, and its ``span`` each state's least and largest value
+        from keep_from on, exact for the coordinates with a rate state (their
+        turning points on the exact trajectory), NaN for the others (else
+        both None)."""
         tab, B, n = self.table, len(starts), self.table.n
         if not B:
             return []
         keep = np.full(B, -np.inf) if keep_from is None else np.array(keep_from, dtype=float)
-        peak = np.zeros((B, 0 if keep_from is None else n))
+        peak = np.zeros((B, 0 if keep_from is None else 3 * n))  # magnitudes, the window's least and largest
+        peak[:, n:2 * n], peak[:, 2 * n:] = np.inf, -np.inf
         t_outs = [np.ascontiguousarray(s[4], dtype=float) for s in starts]
         every = np.array([not len(x) for x in t_outs], dtype=np.bool_)
         n_t_out = np.array([len(x) for x in t_outs], dtype=np.int64)
@@ -1452,9 +1508,21 @@ class Propagator:
                         ts[b].append(t[b:b + 1].copy())
                         ys[b].append(Y[b][None, :].copy())
                     results[b] = Run(np.concatenate(ts[b]), np.vstack(ys[b]), instants[b], tab.keys[M[b]],
-                                     _OUTCOMES[int(code[b])], slots, None if keep_from is None else peak[b].copy())
+                                     _OUTCOMES[int(code[b])], slots, *self._peaks(peak[b], keep_from))
             if grow:
                 capacity *= 2
                 out_t, out_y = np.zeros((B, capacity)), np.zeros((B, capacity, n))
             active = np.array(again, dtype=np.int64)
         return results
+
+    def _peaks(self, peak, keep_from):
+        """A member's (peak, span) for its Run from its row of :meth:`run_batch`'s ``peak`` (None, None
+        without ``keep_from``); the states without exact turns made NaN in the span."""
+        if keep_from is None:
+            return None, None
+        n = self.table.n
+        span = peak[n:].reshape(2, n).copy()
+        exact = np.zeros(n, dtype=bool)
+        exact[self.table.turning[:, 0]] = True
+        span[:, ~exact] = np.nan
+        return peak[:n].copy(), span

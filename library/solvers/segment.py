@@ -59,11 +59,14 @@ class Segment:
         The largest magnitude of each state over the segment's samples, when
         the back end kept only the later ones (the exact propagator's
         ``keep_from``); else None.
+    span : (2, n_states) array or None
+        With ``peak``: each state's least and largest value over the kept
+        samples' time, NaN where not exact; else None.
     """
 
-    def __init__(self, t, y, slots=None, nfev=0, instants=(), key=None, peak=None):
+    def __init__(self, t, y, slots=None, nfev=0, instants=(), key=None, peak=None, span=None):
         self.t, self.y, self.slots, self.nfev = t, y, slots, nfev
-        self.instants, self.key, self.peak = instants, key, peak
+        self.instants, self.key, self.peak, self.span = instants, key, peak, span
 
 
 class Backend:

@@ -575,7 +575,8 @@ def _periodicity(tracks, up, labels, *, tol, max_period, t0, t1):
 
 @checked
 def classify(solution, *, coordinates=None, t_transient=None, divergence_factor=10.0, tol=1e-3,
-             max_amplitude=None, max_period=8, n_peaks=5, peak_threshold=0.05, spectra=True, scale=None):
+             max_amplitude=None, max_period=8, n_peaks=5, peak_threshold=0.05, spectra=True, scale=None,
+             span=None):
     """Classify the settled motion of a time history and measure it.
 
     The criteria, in the order applied:
@@ -649,6 +650,11 @@ def classify(solution, *, coordinates=None, t_transient=None, divergence_factor=
         ``name -> magnitude``: each coordinate's largest magnitude over the
         whole run (coordinate unit), for a record that holds only part of it
         (a summary's settled part and its exact peaks); default the record's.
+    span : dict, optional
+        ``name -> (least, largest)``: a coordinate's exact extreme values
+        over the settled part (coordinate unit), which its amplitude is then
+        read from (a summary's, from its turning points on the exact
+        trajectory); default the record's curve's.
 
     Returns
     -------
@@ -659,7 +665,8 @@ def classify(solution, *, coordinates=None, t_transient=None, divergence_factor=
     n_peaks, peak_threshold = _peak_options(n_peaks, peak_threshold)
     names = _coordinate_names(solution, coordinates)
     limits = _limits(max_amplitude, names, solution)
-    reading = _Reading(solution, names, _window(solution, t_transient), tol, _given_scale(scale, names, solution))
+    reading = _Reading(solution, names, _window(solution, t_transient), tol, _given_scale(scale, names),
+                       _given_span(span, names))
     stopped = _divergent_or_failed(solution, names, limits, reading.result)
     if stopped is not None:
         return stopped
@@ -696,9 +703,9 @@ class _Reading:
     coordinates' quantities and units, and once :meth:`measure` has run each coordinate's scale (its
     largest magnitude over the record), amplitude and mean over the window, and spectrum."""
 
-    def __init__(self, solution, names, window, tol, scale=None):
+    def __init__(self, solution, names, window, tol, scale=None, span=None):
         self.t0, self.t1 = window
-        self.tol, self.given = tol, scale or {}
+        self.tol, self.given, self.given_span = tol, scale or {}, span or {}
         self.quantities = {n: solution.quantities[solution.index(n)] for n in names}
         self.units = solution.info.get("units")
 
@@ -715,7 +722,7 @@ class _Reading:
         t0, t1, tol = self.t0, self.t1, self.tol
         self.scale, self.amplitude, self.mean, spectrum_of = {}, {}, {}, {}
         for tr in tracks:
-            lo, hi = tr.span(t0, t1)
+            lo, hi = self.given_span[tr.name] if tr.name in self.given_span else tr.span(t0, t1)
             self.amplitude[tr.name] = 0.5 * (hi - lo)
             if tr.name in self.given:
                 self.scale[tr.name] = self.given[tr.name]
@@ -909,19 +916,38 @@ def _growth_law(times, half, sigma, per_cycle):
     return "exponential", f"grows at {sigma:.6g} per time unit ({per_cycle:.3g} per cycle)"
 
 
-def _given_scale(scale, names, solution):
-    """:func:`classify`'s ``scale`` by full coordinate name, once each value is a finite magnitude; None if not given."""
-    if scale is None:
-        return None
-    if not isinstance(scale, dict):
-        raise ParameterError(f"scale must be a dict of coordinate name -> magnitude, got {type(scale).__name__}")
+def _given(table, names, what):
+    """(full coordinate name, value) of :func:`classify`'s ``scale`` or ``span`` (a dict, ``what`` its
+    description for the message); none if not given."""
+    if table is None:
+        return []
+    if not isinstance(table, dict):
+        raise ParameterError(f"{what.split()[0]} must be a dict of {what}, got {type(table).__name__}")
+    return [(_full_name(name, names, "coordinate", "the classified coordinates"), value)
+            for name, value in table.items()]
+
+
+def _given_scale(scale, names):
+    """:func:`classify`'s ``scale`` by full coordinate name, once each value is a finite magnitude."""
     out = {}
-    for name, value in scale.items():
-        full = _full_name(name, names, "coordinate", "the classified coordinates")
+    for name, value in _given(scale, names, "scale coordinate name -> magnitude"):
         value = finite_scalar(value, f"scale[{name!r}]")
         if value < 0.0:
             raise ParameterError(f"scale[{name!r}] = {value:g} is a magnitude and cannot be negative")
-        out[full] = value
+        out[name] = value
+    return out
+
+
+def _given_span(span, names):
+    """:func:`classify`'s ``span`` by full coordinate name, once each is a finite (least, largest) pair."""
+    out = {}
+    for name, pair in _given(span, names, "span coordinate name -> (least, largest)"):
+        if np.shape(pair) != (2,):
+            raise ParameterError(f"span[{name!r}] must be a (least, largest) pair, got {pair!r}")
+        lo, hi = (finite_scalar(v, f"span[{name!r}]") for v in pair)
+        if lo > hi:
+            raise ParameterError(f"span[{name!r}] = ({lo:g}, {hi:g}): the least value exceeds the largest")
+        out[name] = lo, hi
     return out
 
 

@@ -475,7 +475,7 @@ class _Member:
                 shared[tag] = self.backend, self.bounds
         self.system, self.method, self.rtol, self.atol, self.progress = system, method, rtol, atol, progress
         self.t_end, self.t_out, self.key, self.events = t_end, t_out, key, events
-        self.record, self.t_read, self.peak = record, 0.5 * (t_start + t_end), None
+        self.record, self.t_read, self.peak, self.span = record, 0.5 * (t_start + t_end), None, None
         self.limits, self.confirm = limits, bool(confirm)
         if solver == "exact" and record == "events":
             self.t_out = np.array([t_end])  # no samples between switches: the switching points and the end
@@ -626,6 +626,9 @@ class _Member:
         else:
             if seg.peak is not None:  # the back end's, over samples it did not keep
                 np.maximum(self.peak, seg.peak, out=self.peak)
+                if seg.span is not None:  # NaN where not exact, which np.minimum and np.maximum keep
+                    self.span = seg.span.copy() if self.span is None else np.vstack(
+                        [np.minimum(self.span[0], seg.span[0]), np.maximum(self.span[1], seg.span[1])])
             elif len(y_seg):
                 np.maximum(self.peak, np.abs(y_seg).max(axis=0), out=self.peak)
             keep = t_seg >= self.t_read  # the second half: what the verdict reads
@@ -651,18 +654,19 @@ class _Member:
             sol.info["record"] = self.record
         if self.choice is not None:
             sol.info["solver_choice"] = self.choice
-        return (_summary(sol, self.peak, self.system, self.limits, self.confirm, self.t_read) if self.record == "summary"
+        return (_summary(sol, self.peak, self.span, self.system, self.limits, self.confirm, self.t_read) if self.record == "summary"
                 else sol)
 
 
 _THEOREMS = weakref.WeakKeyDictionary()  # system -> its bounded-force theorem, for the summaries' verdicts
 
 
-def _summary(sol, peak, system, limits, confirm, t_read):
+def _summary(sol, peak, span, system, limits, confirm, t_read):
     """A summary Solution from one holding the start and the samples from
     ``t_read`` on: its verdict read from those samples (the coordinates' scales
-    their exact peaks) and settled by ``decide``, its peaks, the start and the
-    end."""
+    their exact peaks, their amplitudes from their exact least and largest
+    values ``span`` over those samples' time where the back end gave them) and
+    settled by ``decide``, its peaks, the start and the end."""
     from .bounded_force import bounded_force_theorem
     from .response import classify
     from .verdicts import decide
@@ -675,9 +679,12 @@ def _summary(sol, peak, system, limits, confirm, t_read):
         settled = Solution(sol.t[kept:], sol.y[kept:], sol.state_names, events=sol.events, status=sol.status,
                            message=sol.message, solver=sol.solver, info=sol.info, quantities=sol.quantities)
         t_settled = settled.t[0]
-    scale = {name: peak[sol.state_names.index(name)] for name in system.coordinates}
+    index = [sol.state_names.index(name) for name in system.coordinates]
+    scale = {name: peak[i] for name, i in zip(system.coordinates, index)}
+    exact = {} if span is None or t_settled is None else {
+        name: (span[0, i], span[1, i]) for name, i in zip(system.coordinates, index) if np.isfinite(span[:, i]).all()}
     try:
-        verdict = classify(settled, spectra=False, t_transient=t_settled, scale=scale)
+        verdict = classify(settled, spectra=False, t_transient=t_settled, scale=scale, span=exact)
     except AeroelasticError as exc:  # a record the reading refuses (too short): said, not hidden
         verdict, sol.info["verdict_error"] = None, str(exc)
     if verdict is not None:
