@@ -91,6 +91,12 @@ SERIES_GROWTH = 100.0
 #: Taylor terms of a guard over a step evaluated exactly in the bound of its fourth derivative (the rest bounded in
 #: norm): a fifth to a half of a stiff step's series
 LEADING = 20
+#: A turn of a coordinate is refined on the trajectory when its Hermite cubic's extremum comes within the smaller
+#: of its fourth-derivative bound (M w^4 / 384, :func:`turning_peaks`) and this fraction of the window's range so far
+#: of that range's side: the norm bound alone passed nearly every turn (1 900 a 48-state history against 1 050);
+#: the cubic is off by a quarter of a swing only where the swing is sampled about three times a cycle. The
+#: stabilator's amplitudes at 10 and 80 samples a cycle agree to 1.3e-12 with it
+QUARTER = 0.25
 _EPS = np.finfo(float).eps
 #: Largest system whose modes' neighbours are made with them (:meth:`ModeTable._build_neighbours`): a switch into
 #: a mode not made yet is handed back to Python, measured 1.7 ms at load 8 on Fig. 2 (its fresh run 11.2 -> 7.7 ms
@@ -403,7 +409,7 @@ def emit(out_t, out_y, n_out, t, y, peak, keep_from):
     assign(out_y[n_out], y)
     return n_out + 1
 
-def turning_peaks(Tp, KP, pidx, m, y0, y1, frac, h, peak, a, b, t, keep_from):
+def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, keep_from):
     """The turning points of the coordinates pidx[:, 0] over a step of mode m from y0 at t to y1 (a fraction
     frac of its step h) into ``peak`` (when it has its three entries a state, :func:`emit`'s): where a
     coordinate's rate, the state pidx[:, 1], changes sign, its extremum on the exact trajectory, a root of the
@@ -411,10 +417,11 @@ def turning_peaks(Tp, KP, pidx, m, y0, y1, frac, h, peak, a, b, t, keep_from):
     found as the guards' are (:func:`falling_root`), into its magnitude's peak and, from keep_from on, its
     window's least or largest value; on the step over keep_from, its value there too (the window's first).
     A mode without that series (KP[m] == 0) makes the window's values of those coordinates NaN: they are
-    then the samples', not exact. A turn whose cubic through the two samples' values and rates (Hermite's)
-    stays within half the peak so far, and within the half of the window's range so far away from its side,
-    is not looked at: its extremum passes either only where the cubic is off by half the swing, a swing
-    sampled about twice a cycle, whose turns the samples do not resolve anyway."""
+    then the samples', not exact. A turn is looked at only where it can pass what it would change: the
+    extremum of the cubic through the two samples' values and rates (Hermite's) is within M w^4 / 384 of
+    the trajectory's over the step (w = frac, M the bound TB[m] of the coordinate's fourth derivative in s
+    over the step, from the state's size as the guards' screening bounds theirs), that margin at most half
+    the peak and QUARTER of the window's range."""
     if peak.shape[0] == 0:
         return
     n = y0.shape[0]
@@ -426,6 +433,7 @@ def turning_peaks(Tp, KP, pidx, m, y0, y1, frac, h, peak, a, b, t, keep_from):
                 peak[n + pidx[q, 0]] = np.nan
         return
     s0 = max((keep_from - t) / h, 0.0)  # where the window starts, as a fraction of the step
+    size = -1.0
     for q in range(pidx.shape[0]):
         i, r = pidx[q, 0], pidx[q, 1]
         if window and 0.0 < s0:
@@ -439,10 +447,17 @@ def turning_peaks(Tp, KP, pidx, m, y0, y1, frac, h, peak, a, b, t, keep_from):
             guess = -hermite(-y0[i], -y1[i], -w * y0[r], -w * y1[r])[0]
         else:
             guess = hermite(y0[i], y1[i], w * y0[r], w * y1[r])[0]
+        if size < 0.0:
+            size = 0.0
+            for k in range(n):
+                size = max(size, abs(y0[k]) * inv_d[m, k])
+        off = (TB[m, q, 0] * size + TB[m, q, 1] * inv_d[m, n]) * frac ** 4 / 384.0
         lo, hi = peak[n + i], peak[2 * n + i]
-        # the far half of the window's range from the turn's side (all of it while the window is empty)
-        near = window and (lo > hi or (guess >= 0.5 * (lo + hi) if top else guess <= 0.5 * (lo + hi)))
-        if abs(guess) < 0.5 * peak[i] and not near:
+        passes = abs(guess) + min(off, 0.5 * peak[i]) >= peak[i]
+        if window:
+            near = min(off, QUARTER * (hi - lo))
+            passes = passes or lo > hi or (guess + near >= hi if top else guess - near <= lo)
+        if not passes:
             continue
         guard_series(Tp, m, q, K, y0, a)  # the coordinate's Taylor coefficients, as a guard's from its rows
         sign = 1.0 if top else -1.0
@@ -650,7 +665,7 @@ def _bounces_below_tolerance(y, g, rate, second, chatter, ng):
 
 def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle,
         trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work, fresh, rejoin,
-        Tp, KP, pidx, peak, keep_from, halves):
+        Tp, KP, TB, pidx, peak, keep_from, halves):
     """Step from (t, y) in mode m to t_end. y is updated in place; returns
     (code, t, m, i_out, n_out, n_ev, n_fallen).
 
@@ -729,7 +744,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
             return OUT_FULL, t, m, i_out, n_out, n_ev, 0
         if s_first > 1.0:
             if peak.shape[0]:  # a call passes 11 arrays: 70 ns, a fifth of a plain step at 6 states
-                turning_peaks(Tp, KP, pidx, m, y, y_new, frac, h, peak, a, a2, t, keep_from)
+                turning_peaks(Tp, KP, TB, inv_d, pidx, m, y, y_new, frac, h, peak, a, a2, t, keep_from)
             t = t_next
             assign(y, y_new)
             assign(g, gn)
@@ -749,7 +764,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
             evaluate(W, K, s_first, y_sw)
         elif not state_at(m, y, s_first, h, PhiT, gam, AT, c, halves, W, scratch, y_sw):
             return NO_SERIES, t, m, i_out, n_out, n_ev, 0
-        turning_peaks(Tp, KP, pidx, m, y, y_sw, s_first, h, peak, a, a2, t, keep_from)
+        turning_peaks(Tp, KP, TB, inv_d, pidx, m, y, y_sw, s_first, h, peak, a, a2, t, keep_from)
         n_fallen = _fallen_at(s_first, watch, n_watch, root, fallen)
         t = t_next
         y[:] = y_sw
@@ -770,7 +785,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
 
 def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d, Tg, KT,
               settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group, counters,
-              fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, Tp, KP, pidx, peak, keep_from, halves):
+              fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, Tp, KP, TB, pidx, peak, keep_from, halves):
     """:func:`run` for the members ``members`` of a batch sharing one mode
     table: member b steps from (t[b], Y[b]) in mode M[b] to t_end[b] with its
     own outputs (t_out[b, :n_t_out[b]], from i_out[b]; every step when
@@ -785,7 +800,7 @@ def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, ga
     for b in members:
         res = run(t[b], t_end[b], Y[b], M[b], t_out[b, :n_t_out[b]], i_out[b], every[b], H, PhiT, gam, AT, c, G,
                   g0, GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t[b], out_y[b], ev_t[b], ev_slot[b],
-                  ev_from[b], ev_to[b], ev_group[b], counters[b:b + 1], fallen[b], W, work, True, False, Tp, KP,
+                  ev_from[b], ev_to[b], ev_group[b], counters[b:b + 1], fallen[b], W, work, True, False, Tp, KP, TB,
                   pidx, peak[b], keep_from[b], halves)
         code[b], t[b], M[b], i_out[b], n_out[b], n_ev[b], n_fallen[b] = res
 
@@ -793,7 +808,7 @@ def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, ga
 
 def alone(b, fresh, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d,
           Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group,
-          counters, fallen, W, work, code, n_out, n_ev, n_fallen, Tp, KP, pidx, peak, keep_from, halves):
+          counters, fallen, W, work, code, n_out, n_ev, n_fallen, Tp, KP, TB, pidx, peak, keep_from, halves):
     """Member b of :func:`run_gemm` stepped by :func:`run` to the end of its next step that crosses nothing
     (True: it rejoins the matrix-matrix steps) or to whatever else ends it (its code set); its outputs and
     events appended to those of this call."""
@@ -801,7 +816,7 @@ def alone(b, fresh, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, 
     res = run(t[b], t_end[b], Y[b], M[b], t_out[b, :n_t_out[b]], i_out[b], every[b], H, PhiT, gam, AT, c, G, g0, GA,
               Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t[b, o:], out_y[b, o:],
               ev_t[b, e:], ev_slot[b, e:], ev_from[b, e:], ev_to[b, e:], ev_group[b, e:], counters[b:b + 1],
-              fallen[b], W, work, fresh, True, Tp, KP, pidx, peak[b], keep_from[b], halves)
+              fallen[b], W, work, fresh, True, Tp, KP, TB, pidx, peak[b], keep_from[b], halves)
     state, t[b], M[b], i_out[b] = res[0], res[1], res[2], res[3]
     n_out[b], n_ev[b], n_fallen[b] = o + res[4], e + res[5], res[6]
     if state == REJOIN:
@@ -812,7 +827,7 @@ def alone(b, fresh, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, 
 
 def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d,
              Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group,
-             counters, fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, Tp, KP, pidx, peak, keep_from, halves):
+             counters, fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, Tp, KP, TB, pidx, peak, keep_from, halves):
     """:func:`run_batch` with the members in one mode stepped together: the
     step of every member of mode m whose step crosses nothing is one
     matrix-matrix product ``Y[group] Phi(h)' + gamma`` (BLAS's), and the
@@ -837,7 +852,7 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
         n_out[b], n_ev[b], n_fallen[b] = 0, 0, 0
         if alone(b, True, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb,
                  inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to,
-                 ev_group, counters, fallen, W, work, code, n_out, n_ev, n_fallen, Tp, KP, pidx, peak, keep_from,
+                 ev_group, counters, fallen, W, work, code, n_out, n_ev, n_fallen, Tp, KP, TB, pidx, peak, keep_from,
                  halves):
             pool[n_pool] = b
             n_pool += 1
@@ -883,7 +898,7 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                     ok = screen(m, Y[b], V[b, :nslot], u[:nslot], V[b, nslot:2 * nslot], u[nslot:2 * nslot], off,
                                 False, 1.0, h, g0[m], Gd, Fb, inv_d, Tg, KT, watch, V[b], True) == 0
                 if ok:
-                    turning_peaks(Tp, KP, pidx, m, Y[b], y_new, 1.0, h, peak[b], a, a2, t[b], keep_from[b])
+                    turning_peaks(Tp, KP, TB, inv_d, pidx, m, Y[b], y_new, 1.0, h, peak[b], a, a2, t[b], keep_from[b])
                     t[b] = t[b] + h
                     Y[b, :] = y_new
                     V[b, :] = u
@@ -892,7 +907,7 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                 elif alone(b, False, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0,
                            GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y,
                            ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work, code, n_out,
-                           n_ev, n_fallen, Tp, KP, pidx, peak, keep_from, halves):
+                           n_ev, n_fallen, Tp, KP, TB, pidx, peak, keep_from, halves):
                     affine_t(ST[M[b]], Y[b], S0[M[b]], V[b])
                 else:
                     continue  # its run ended, or it waits for its caller (a switch, a buffer full)
@@ -1013,8 +1028,8 @@ class ModeTable:
         shapes = {"H": (), "look": (), "PhiT": (n, n), "gam": (n,), "AT": (n, n), "c": (n,), "G": (ns, n),
                   "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "Gd": (ns, 3, n + 1), "Fb": (ns, 6), "inv_d": (n + 1,),
                   "Tg": (ns, MAX_TERMS, n + 1), "KT": (), "settleT": (n, n), "ST": (n, 5 * ns), "S0": (5 * ns,),
-                  "Tp": (len(self.turning), MAX_TERMS, n + 1), "KP": (), "HalfT": (HALVINGS, n, n),
-                  "half_gam": (HALVINGS, n), "KH": ()}
+                  "Tp": (len(self.turning), MAX_TERMS, n + 1), "KP": (), "TB": (len(self.turning), 2),
+                  "HalfT": (HALVINGS, n, n), "half_gam": (HALVINGS, n), "KH": ()}
         old = getattr(self, "H", None)
         for name, shape in shapes.items():
             new = np.zeros((capacity, *shape))
@@ -1156,7 +1171,8 @@ class ModeTable:
         aug = np.zeros((n + 1, n + 1))
         aug[:n, :n], aug[:n, n] = self.AT[m].T, self.c[m]
         B = aug * self.H[m] * d[None, :] / d[:, None]
-        self.KP[m] = self._guard_series(np.eye(n + 1)[self.turning[:, 0]] * d, B, self.inv_d[m], self.Tp[m])[0]
+        K, _, bounds = self._guard_series(np.eye(n + 1)[self.turning[:, 0]] * d, B, self.inv_d[m], self.Tp[m])
+        self.KP[m], self.TB[m] = K, bounds[:, :2]
 
     def screen_rows(self, m):
         """The rows (each applied to (y, 1)) of what :func:`screen` reads of a state in mode m at every step,
@@ -1475,9 +1491,10 @@ class Propagator:
         trans = tab.trans_built()  # the table does not change in this loop (another thread's builds: not yet used)
         while active.size:
             loop(active, t, t_end, Y, M, t_out, n_t_out, i_out, every, tab.H, tab.PhiT, tab.gam, tab.AT, tab.c, tab.G,
-                tab.g0, tab.GA, tab.Gc, tab.Gd, tab.Fb, tab.inv_d, tab.Tg, tab.KT, tab.settleT, tab.has_settle, trans, tab.look, tab.ng, self.chatter, out_t, out_y,
-                *ev, counters, fallen, self._W, self._work, code, n_out, n_ev, n_fallen, tab.ST, tab.S0, tab.Tp, tab.KP,
-                tab.turning, peak, keep, (tab.HalfT, tab.half_gam, tab.KH))
+                 tab.g0, tab.GA, tab.Gc, tab.Gd, tab.Fb, tab.inv_d, tab.Tg, tab.KT, tab.settleT, tab.has_settle, trans,
+                 tab.look, tab.ng, self.chatter, out_t, out_y, *ev, counters, fallen, self._W, self._work, code, n_out,
+                 n_ev, n_fallen, tab.ST, tab.S0, tab.Tp, tab.KP, tab.TB, tab.turning, peak, keep,
+                 (tab.HalfT, tab.half_gam, tab.KH))
             again, grow = [], False
             for b in active:
                 ts[b].append(out_t[b, :n_out[b]].copy())
