@@ -93,7 +93,9 @@ def test_the_event_limit_holds_inside_a_kernel_segment(monkeypatch):
         system.simulate(40.0, solver="exact", rtol=RTOL, max_events=100)
     switches = sum(len(instant) for run in made for r in run for instant in r.instants)
     assert 100 < switches <= 100 + 256
-    unlimited = system.simulate(40.0, solver="exact", rtol=RTOL, record="events")
+    # the same run without the limit, on the same steps (a record of events samples the motion more coarsely):
+    # the same arithmetic, so the same 101st switch to the bit
+    unlimited = system.simulate(40.0, solver="exact", rtol=RTOL, max_events=10 ** 6)
     assert info.value.t == unlimited.event_times()[100]
     assert info.value.partial.n_events == 101
 
