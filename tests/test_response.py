@@ -279,6 +279,12 @@ def test_bifurcation_diagram_marks_each_kind(freeplay):
     (dict(t_transient=99.0), "t_transient = 99"),
     (dict(max_period=0), "max_period"),
     (dict(max_amplitude={"x": -1.0}), r"max_amplitude\['x'\] must be positive"),
+    (dict(scale=[1.0]), r"scale must be a dict of coordinate name -> magnitude, got list"),
+    (dict(scale={"x": -1.0}), r"scale\['body.x'\] = -1 is a magnitude"),
+    (dict(scale={"y": 1.0}), r"coordinate 'y' is not in the classified coordinates"),
+    (dict(span={"x": (1.0, 0.0)}), r"span\['body.x'\] = \(1, 0\): the least value exceeds the largest"),
+    (dict(span={"x": 1.0}), r"span\['body.x'\] must be a \(least, largest\) pair"),
+    (dict(span={"x": (0.0, np.nan)}), r"span\['body.x'\]"),
 ])
 def test_bad_options_name_the_item(freeplay, kwargs, match):
     with pytest.raises(ae.ParameterError, match=match):

@@ -916,21 +916,21 @@ def _growth_law(times, half, sigma, per_cycle):
     return "exponential", f"grows at {sigma:.6g} per time unit ({per_cycle:.3g} per cycle)"
 
 
-def _given(table, names, what):
-    """(full coordinate name, value) of :func:`classify`'s ``scale`` or ``span`` (a dict, ``what`` its
-    description for the message); none if not given."""
+def _given(table, names, key, value):
+    """(full coordinate name, value) of :func:`classify`'s ``key`` (``scale`` or ``span``, a dict of
+    coordinate name -> ``value``); none if not given."""
     if table is None:
         return []
     if not isinstance(table, dict):
-        raise ParameterError(f"{what.split()[0]} must be a dict of {what}, got {type(table).__name__}")
-    return [(_full_name(name, names, "coordinate", "the classified coordinates"), value)
+        raise ParameterError(f"{key} must be a dict of coordinate name -> {value}, got {type(table).__name__}")
+    return [(_full_name(name, names, "coordinate", "classified coordinates"), value)
             for name, value in table.items()]
 
 
 def _given_scale(scale, names):
     """:func:`classify`'s ``scale`` by full coordinate name, once each value is a finite magnitude."""
     out = {}
-    for name, value in _given(scale, names, "scale coordinate name -> magnitude"):
+    for name, value in _given(scale, names, "scale", "magnitude"):
         value = finite_scalar(value, f"scale[{name!r}]")
         if value < 0.0:
             raise ParameterError(f"scale[{name!r}] = {value:g} is a magnitude and cannot be negative")
@@ -941,7 +941,7 @@ def _given_scale(scale, names):
 def _given_span(span, names):
     """:func:`classify`'s ``span`` by full coordinate name, once each is a finite (least, largest) pair."""
     out = {}
-    for name, pair in _given(span, names, "span coordinate name -> (least, largest)"):
+    for name, pair in _given(span, names, "span", "(least, largest)"):
         if np.shape(pair) != (2,):
             raise ParameterError(f"span[{name!r}] must be a (least, largest) pair, got {pair!r}")
         lo, hi = (finite_scalar(v, f"span[{name!r}]") for v in pair)
