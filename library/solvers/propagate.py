@@ -393,18 +393,13 @@ def violated(m, y, AT, c, G, g0, GA, Gc, look, ng, r, g, d1, d2, out):
     return count
 
 def emit(out_t, out_y, n_out, t, y, peak, keep_from):
-    """Output row n_out = (t, y) unless t < keep_from; the number of rows. When ``peak`` has three entries a
-    state (else it is empty) the magnitudes of y go into peak[:n] and, from keep_from on, y into the window's
-    least and largest values, peak[n:2n] and peak[2n:]."""
-    n = y.shape[0]
+    """Output row n_out = (t, y) unless t < keep_from, the magnitudes of y into ``peak[:n]`` when it has
+    entries (else it is empty); the number of rows."""
     if peak.shape[0]:
-        for i in range(n):
+        for i in range(y.shape[0]):
             peak[i] = max(peak[i], abs(y[i]))
     if t < keep_from:
         return n_out
-    if peak.shape[0]:
-        for i in range(n):
-            _extend(peak, i, y[i])
     out_t[n_out] = t
     assign(out_y[n_out], y)
     return n_out + 1
@@ -415,7 +410,8 @@ def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, ke
     coordinate's rate, the state pidx[:, 1], changes sign, its extremum on the exact trajectory, a root of the
     rate's Taylor series in s (the coordinate's own, rows Tp[m], KP[m] terms: :meth:`ModeTable.turning_rows`)
     found as the guards' are (:func:`falling_root`), into its magnitude's peak and, from keep_from on, its
-    window's least or largest value; on the step over keep_from, its value there too (the window's first).
+    window's least or largest value, as its value at the step's end (the sample there) is; on the step over
+    keep_from, its value there too (the window's first).
     A mode without that series (KP[m] == 0) makes the window's values of those coordinates NaN: they are
     then the samples', not exact. A turn is looked at only where it can pass what it would change: the
     extremum of the cubic through the two samples' values and rates (Hermite's) is within M w^4 / 384 of
@@ -436,9 +432,12 @@ def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, ke
     size = -1.0
     for q in range(pidx.shape[0]):
         i, r = pidx[q, 0], pidx[q, 1]
-        if window and 0.0 < s0:
-            guard_series(Tp, m, q, K, y0, a)
+        made = window and 0.0 < s0
+        if made:
+            guard_series(Tp, m, q, K, y0, a)  # the coordinate's Taylor coefficients, as a guard's from its rows
             _extend(peak, i, poly(a, K, 0, s0)[0])
+        if window:
+            _extend(peak, i, y1[i])
         if not ((y0[r] > 0.0 and y1[r] <= 0.0) or (y0[r] < 0.0 and y1[r] >= 0.0)):
             continue
         w = frac * h
@@ -459,7 +458,8 @@ def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, ke
             passes = passes or lo > hi or (guess + near >= hi if top else guess - near <= lo)
         if not passes:
             continue
-        guard_series(Tp, m, q, K, y0, a)  # the coordinate's Taylor coefficients, as a guard's from its rows
+        if not made:
+            guard_series(Tp, m, q, K, y0, a)
         sign = 1.0 if top else -1.0
         for k in range(K - 1):  # the rate's series, d/ds of the coordinate's, falling through zero
             b[k] = sign * (k + 1) * a[k + 1]
@@ -471,8 +471,8 @@ def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, ke
 
 
 def _extend(peak, i, value):
-    """The window's least and largest values of state i (peak[n + i], peak[2 n + i], n a third of peak's
-    length) made to include a value of its on the trajectory; a NaN (not exact) stays NaN."""
+    """The window's least and largest values of coordinate i (peak[n + i], peak[2 n + i], n a third of
+    peak's length) made to include a value of its on the trajectory; a NaN (not exact) stays NaN."""
     n = peak.shape[0] // 3
     if value < peak[n + i]:
         peak[n + i] = value
@@ -956,8 +956,8 @@ def _register():
     implement(product_t, _product_t_loops, True)
     implement(assign, _assign_loops, True)
     for func in (series, coefficients, poly, falling_root, hermite, first_root, guard_series, derivative, evaluate,
-                 state_at, violated, emit, turning_peaks, _extend, screen, _guards_at_start, _first_crossing, _requested_outputs,
-                 _fallen_at, _resolve, _bounces_below_tolerance, run, alone):
+                 state_at, violated, emit, turning_peaks, _extend, screen, _guards_at_start, _first_crossing,
+                 _requested_outputs, _fallen_at, _resolve, _bounces_below_tolerance, run, alone):
         implement(func, func, func in _INLINED)
 
 

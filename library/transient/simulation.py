@@ -626,9 +626,11 @@ class _Member:
         else:
             if seg.peak is not None:  # the back end's, over samples it did not keep
                 np.maximum(self.peak, seg.peak, out=self.peak)
-                if seg.span is not None:  # NaN where not exact, which np.minimum and np.maximum keep
-                    self.span = seg.span.copy() if self.span is None else np.vstack(
-                        [np.minimum(self.span[0], seg.span[0]), np.maximum(self.span[1], seg.span[1])])
+                if self.span is None:
+                    self.span = seg.span.copy()
+                else:  # NaN where not exact, which np.minimum and np.maximum keep
+                    np.minimum(self.span[0], seg.span[0], out=self.span[0])
+                    np.maximum(self.span[1], seg.span[1], out=self.span[1])
             elif len(y_seg):
                 np.maximum(self.peak, np.abs(y_seg).max(axis=0), out=self.peak)
             keep = t_seg >= self.t_read  # the second half: what the verdict reads
@@ -654,8 +656,9 @@ class _Member:
             sol.info["record"] = self.record
         if self.choice is not None:
             sol.info["solver_choice"] = self.choice
-        return (_summary(sol, self.peak, self.span, self.system, self.limits, self.confirm, self.t_read) if self.record == "summary"
-                else sol)
+        if self.record != "summary":
+            return sol
+        return _summary(sol, self.peak, self.span, self.system, self.limits, self.confirm, self.t_read)
 
 
 _THEOREMS = weakref.WeakKeyDictionary()  # system -> its bounded-force theorem, for the summaries' verdicts
