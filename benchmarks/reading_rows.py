@@ -74,6 +74,19 @@ class SplineTracks(list):
     def __init__(self, solution, names):
         super().__init__(SplineTrack(self, j, solution, n) for j, n in enumerate(names))
 
+    def __call__(self, t, nu=0):
+        return np.array([tr(t, nu) for tr in self])
+
+    def spans(self, t0, t1):
+        lo, hi = zip(*(tr.span(t0, t1) for tr in self))
+        return np.array(lo), np.array(hi)
+
+    def rate_spans(self, t0, t1):
+        return np.array([tr.rate_span(t0, t1) for tr in self])
+
+    def averages(self, t0, t1):
+        return np.array([tr.average(t0, t1) for tr in self])
+
     def tops(self, edges):
         """Each coordinate's largest value over each [edges[k], edges[k + 1]]: its extrema inside, by index
         ranges of its sorted extrema, and its values at the edges."""

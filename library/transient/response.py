@@ -501,9 +501,9 @@ def _inside(times, up):
     return np.searchsorted(times, up[:-1], side="right"), np.searchsorted(times, up[1:], side="left")
 
 
-def _cycles(ref, tracks, up):
+def _cycles(ref, up):
     """Per cycle between successive upward crossings: the time of the reference's
-    maximum, its half peak-to-peak, and each coordinate's maximum."""
+    maximum and its half peak-to-peak, and the indices of the cycles that hold a maximum."""
     times, values, sign = ref.extrema(up[0], up[-1])
     i0, i1 = _inside(times, up)
     peaks = np.where(sign > 0, values, -np.inf)
@@ -515,11 +515,19 @@ def _cycles(ref, tracks, up):
                             & (peaks == top[np.maximum(cycle, 0)]))
     first = at_top[np.unique(cycle[at_top], return_index=True)[1]]
     low = np.minimum(_per_cycle(values, i0, i1, np.minimum, np.inf), ref(up[:-1]))
-    # each coordinate's largest extremum inside a cycle and its values at the cycle's ends: its span's top,
-    # as span() gives it
-    tops = ref.tracks.tops(up)
-    maxima = {tr.name: tops[tr.row, cycles] for tr in tracks}
-    return times[first], 0.5 * (top[cycles] - low[cycles]), maxima
+    return times[first], 0.5 * (top[cycles] - low[cycles]), cycles
+
+
+def _line(t, y):
+    """(slope, intercept, R^2) of the least-squares line through the points (t, y): the normal equations
+    about the mean time in closed form (two unknowns need no factorization; the same fit as
+    ``numpy.polyfit(t, y, 1)`` to round-off), R^2 the fraction of the variance of y it explains."""
+    t_mean, y_mean = t.mean(), y.mean()
+    dt, dy = t - t_mean, y - y_mean
+    slope = (dt @ dy) / (dt @ dt)
+    residual = dy - slope * dt
+    total = dy @ dy
+    return slope, y_mean - slope * t_mean, (1.0 - (residual @ residual) / total if total > 0 else 0.0)
 
 
 def _rate(times, half):
@@ -528,39 +536,45 @@ def _rate(times, half):
     good = half > 0
     if good.sum() < 2:
         return math.nan, 0.0
-    t, y = times[good], np.log(half[good])
-    slope, intercept = np.polyfit(t, y, 1)
-    total = np.sum((y - y.mean()) ** 2)
-    explained = 1.0 - np.sum((y - slope * t - intercept) ** 2) / total if total > 0 else 0.0
+    slope, _, explained = _line(times[good], np.log(half[good]))
     return float(slope), float(explained)
 
 
 class _Labels:
     """The switching events of a record as "component:mode" labels with their
-    times, read once (a reading asks for the events of every cycle)."""
+    times in time order, read once (a reading asks for the events of every cycle)."""
 
     def __init__(self, events):
         if hasattr(events, "to_arrays"):  # an EventLog: its codes read, no Event built for each
-            self.t, codes, names = events.to_arrays()
-            self.names = [f"{names[c]}:{names[a]}" for c, _, a in codes.tolist()]
+            t, codes, names = events.to_arrays()
+            names = [f"{names[c]}:{names[a]}" for c, _, a in codes.tolist()]
         else:
-            self.t = np.array([e.t for e in events], dtype=float)
-            self.names = [f"{e.component}:{e.after}" for e in events]
+            t = np.array([e.t for e in events], dtype=float)
+            names = [f"{e.component}:{e.after}" for e in events]
+        order = np.argsort(t, kind="stable")  # a log is in time order already: kept as it is
+        self.t, self.names = t[order], [names[k] for k in order.tolist()]
 
     def __call__(self, t0, t1):
         """The labels of the events at t0 <= t < t1, in order."""
-        return [self.names[k] for k in np.flatnonzero((self.t >= t0) & (self.t < t1))]
+        a, b = np.searchsorted(self.t, [t0, t1], side="left").tolist()
+        return self.names[a:b]
+
+    def between(self, times):
+        """The labels of the events in each [times[k], times[k + 1]) (times increasing), as tuples."""
+        at = np.searchsorted(self.t, times, side="left").tolist()
+        return [tuple(self.names[a:b]) for a, b in zip(at[:-1], at[1:])]
 
 
-def _periodicity(tracks, up, labels, *, tol, max_period, t0, t1):
-    """Smallest n for which the returns and the event pattern repeat every n crossings, or None."""
-    scale = []
-    for tr in tracks:
-        lo, hi = tr.span(t0, t1)
-        scale.append(max(hi - lo, np.finfo(float).tiny))
-        scale.append(max(tr.rate_span(t0, t1), np.finfo(float).tiny))
-    points = np.column_stack([tr(up, nu) for tr in tracks for nu in (0, 1)]) / np.array(scale)
-    between = [tuple(labels(a, b)) for a, b in zip(up[:-1], up[1:])]
+def _periodicity(curves, up, labels, *, tol, max_period, t0, t1):
+    """Smallest n for which the returns and the event pattern repeat every n crossings, or None: the returns
+    are every coordinate of ``curves`` (a :class:`~aeroelastic.transient.tracks.Tracks`) and its rate at the
+    times ``up``, each scaled by its range over [t0, t1]."""
+    tiny = np.finfo(float).tiny
+    lo, hi = curves.spans(t0, t1)
+    scale = np.column_stack([np.maximum(hi - lo, tiny), np.maximum(curves.rate_spans(t0, t1), tiny)]).ravel()
+    # (returns, coordinates x (value, rate)): a coordinate's value and rate side by side, as scale has them
+    points = np.stack([curves(up), curves(up, 1)], axis=1).reshape(len(scale), len(up)).T / scale
+    between = labels.between(up)
     for n in range(1, max_period + 1):
         if len(up) - n < 2:  # two comparisons at least
             break
@@ -670,8 +684,9 @@ def classify(solution, *, coordinates=None, t_transient=None, divergence_factor=
     stopped = _divergent_or_failed(solution, names, limits, reading.result)
     if stopped is not None:
         return stopped
-    tracks = list(Tracks(solution, names))
-    moving = reading.measure(tracks, spectra=spectra, n_peaks=n_peaks, peak_threshold=peak_threshold)
+    curves = Tracks(solution, names)
+    tracks = list(curves)
+    moving = reading.measure(curves, spectra=spectra, n_peaks=n_peaks, peak_threshold=peak_threshold)
     t0, t1 = reading.t0, reading.t1
     if not moving:
         return reading.at_rest(f"every coordinate moves less than tol = {tol:g} of its scale after t = {t0:.6g}",
@@ -717,9 +732,11 @@ class _Reading:
         return Response(kind, reason, window=(self.t0, self.t1), quantities=self.quantities, units=self.units,
                         **base)
 
-    def measure(self, tracks, *, spectra, n_peaks, peak_threshold):
-        """Measure every track over the window; the tracks that move more than ``tol`` of their scale."""
+    def measure(self, curves, *, spectra, n_peaks, peak_threshold):
+        """Measure every track of ``curves`` (a :class:`~aeroelastic.transient.tracks.Tracks`) over the window;
+        the tracks that move more than ``tol`` of their scale."""
         t0, t1, tol = self.t0, self.t1, self.tol
+        self.curves, tracks, mean = curves, list(curves), curves.averages(t0, t1)
         self.scale, self.amplitude, self.mean, spectrum_of = {}, {}, {}, {}
         for tr in tracks:
             lo, hi = self.given_span[tr.name] if tr.name in self.given_span else tr.span(t0, t1)
@@ -729,7 +746,7 @@ class _Reading:
             else:
                 full_lo, full_hi = tr.span(tr.t[0], tr.t[-1])
                 self.scale[tr.name] = max(abs(full_lo), abs(full_hi))
-            self.mean[tr.name] = tr.average(t0, t1)
+            self.mean[tr.name] = float(mean[tr.row])
             if spectra:
                 spectrum_of[tr.name] = _spectrum(tr, t0, t1, n_peaks=n_peaks, threshold=peak_threshold,
                                                  floor=tol * self.scale[tr.name])
@@ -774,7 +791,7 @@ def _oscillation(reading, ref, tracks, moving, up, labels, *, divergence_factor,
     """Steps 3-8 for a reference with two whole cycles or more in the settled part: its envelope's rate
     and growth, read as still growing, at rest, a limit cycle or non-periodic."""
     tol = reading.tol
-    t_max, half, maxima = _cycles(ref, tracks, up)
+    t_max, half, cycles = _cycles(ref, up)
     cycle = float(np.mean(np.diff(up)))
     sigma, explained = _rate(t_max, half)
     split = len(half) // 2
@@ -799,18 +816,22 @@ def _oscillation(reading, ref, tracks, moving, up, labels, *, divergence_factor,
                                            "bound; lengthen the window, or set the bound (max_amplitude, limits) "
                                            "whose passing is divergence", pending="growing", frequency_hz=freq, **kw)
     if per_cycle < -tol and steady:
-        return _decaying_to_rest(reading, ref, tracks, moving, maxima, sigma=sigma, per_cycle=per_cycle, freq=freq,
-                                 in_cycles=in_cycles)
+        return _decaying_to_rest(reading, ref, tracks, moving, up, cycles, sigma=sigma, per_cycle=per_cycle,
+                                 freq=freq, in_cycles=in_cycles)
     return _limit_cycle_or_non_periodic(reading, ref, tracks, moving, up, labels, max_period=max_period, freq=freq,
                                         kw=kw)
 
 
-def _decaying_to_rest(reading, ref, tracks, moving, maxima, *, sigma, per_cycle, freq, in_cycles):
+def _decaying_to_rest(reading, ref, tracks, moving, up, cycles, *, sigma, per_cycle, freq, in_cycles):
     """Steps 5-6 for an envelope decaying steadily: each coordinate's equilibrium (its final value when it
-    is still, else the Aitken extrapolation of its last three cycle maxima)."""
+    is still, else the Aitken extrapolation of its last three maxima over the cycles ``cycles`` between the
+    crossings ``up``)."""
+    # each coordinate's largest extremum inside a cycle and its values at the cycle's ends: its span's top,
+    # as span() gives it
+    maxima = reading.curves.tops(up)[:, cycles]
     equilibrium = {}
     for tr in tracks:
-        m = maxima[tr.name]
+        m = maxima[tr.row]
         still = tr not in moving or len(m) < 3
         equilibrium[tr.name] = float(tr(reading.t1) if still else _aitken(*m[-3:]))
     # crossings of the equilibrium itself are evenly spaced for a damped linear mode
@@ -832,14 +853,14 @@ def _limit_cycle_or_non_periodic(reading, ref, tracks, moving, up, labels, *, ma
     are, in the same order: a reference carrying a harmonic crosses its mean that many times a period,
     past max_period, although the motion repeats every period."""
     tol, t0, t1 = reading.tol, reading.t0, reading.t1
-    n = _periodicity(tracks, up, labels, tol=tol, max_period=max_period, t0=t0, t1=t1)
+    n = _periodicity(reading.curves, up, labels, tol=tol, max_period=max_period, t0=t0, t1=t1)
     section, tried = ref, [ref.name]
     others = sorted((tr for tr in moving if tr is not ref),
                     key=lambda tr: reading.amplitude[tr.name] / reading.scale[tr.name], reverse=True)
     for tr in others if n is None else ():
         returns = tr.crossings(reading.mean[tr.name], 1, t0, t1)
         if len(returns) >= _MIN_CROSSINGS:
-            n = _periodicity(tracks, returns, labels, tol=tol, max_period=max_period, t0=t0, t1=t1)
+            n = _periodicity(reading.curves, returns, labels, tol=tol, max_period=max_period, t0=t0, t1=t1)
             if n is not None:
                 section, up = tr, returns
                 break
@@ -853,7 +874,8 @@ def _limit_cycle_or_non_periodic(reading, ref, tracks, moving, up, labels, *, ma
     span = up[periods * n] - up[0]
     pattern = tuple(labels(up[0], up[n]))
     kw.update(events_per_cycle=len(labels(up[0], up[periods * n])) / periods, reference=section.name)
-    kw["mean"] = {tr.name: tr.average(up[0], up[periods * n]) for tr in tracks}
+    mean = reading.curves.averages(up[0], up[periods * n])
+    kw["mean"] = {tr.name: float(mean[tr.row]) for tr in tracks}
     unrepeated = "" if section is ref else (f" (the returns of {', '.join(tried)} to their means repeat for no "
                                             f"period up to {max_period}: a faster motion rides on the cycle)")
     return reading.result("limit_cycle", f"the returns of {section.name} to its mean repeat every {n} crossing(s) "
@@ -904,12 +926,12 @@ def _growth_law(times, half, sigma, per_cycle):
     good = half > 0
     if good.sum() >= 3:
         t, y = times[good], half[good]
-        slope, intercept = np.polyfit(t, y, 1)
-        total = np.sum((y - y.mean()) ** 2)
-        linear = 1.0 - np.sum((y - slope * t - intercept) ** 2) / total if total > 0 else 0.0
+        slope, intercept, linear = _line(t, y)
         # log-envelope variance and envelope variance are not the same measure: compare the residuals
         # of both fits on the envelope itself
-        exp_fit = np.exp(np.polyval(np.polyfit(t, np.log(y), 1), t))
+        log_slope, log_intercept, _ = _line(t, np.log(y))
+        exp_fit = np.exp(log_slope * t + log_intercept)
+        total = np.sum((y - y.mean()) ** 2)
         exponential = 1.0 - np.sum((y - exp_fit) ** 2) / total if total > 0 else 0.0
         if linear > exponential and linear >= _STEADY:
             return "linear", f"grows linearly by {slope:.6g} per time unit"
