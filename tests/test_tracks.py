@@ -44,6 +44,12 @@ def scipy_curves(sol):
                CubicSpline(t, y[:, 4])]
 
 
+def both(seed):
+    """(times, scipy's curves, our Tracks) of one record."""
+    sol = record(seed)
+    return *scipy_curves(sol), Tracks(sol, ["a.x", "b.x", "c.x"])
+
+
 def magnitude(curve, times, nu=0):
     """The sum of the magnitudes of the power sum's terms for the nu-th derivative at the times."""
     i = np.clip(np.searchsorted(curve.x, times, side="right") - 1, 0, len(curve.x) - 2)
@@ -121,3 +127,58 @@ def test_the_tops_of_intervals_are_their_spans_tops():
     tops = tracks.tops(edges)
     for j, track in enumerate(tracks):
         assert np.array_equal(tops[j], [track.span(a, b)[1] for a, b in zip(edges[:-1], edges[1:])])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 5])
+def test_the_compiled_extrema_and_integrals_are_the_numpy_ones_to_the_bit(seed):
+    # the extrema and the windows' integrals by numba's loops (the default) and by the array passes
+    # (AEROELASTIC_NUMBA=0) do the same operations in the same order on each number; numba compiles without
+    # fast-math (no reassociation, no fused multiply-add), so the two agree to the bit: on records with a flat
+    # stretch, a turn exactly at a sample (a root on a shared knot, found twice), straight pieces (a linear
+    # slope) and a rate that is NaN (numpy's max then puts every piece through the formula, and so must the
+    # loop); windows over the record, within one piece, over two and from a knot
+    pytest.importorskip("numba")
+    from aeroelastic.transient.tracks import _compiled, _compiled_turns, _integrals_loop, _pieces, _turns
+
+    sol = record(seed)
+    if seed == 5:
+        sol.y[1000:1010, 4] = np.linspace(0.0, 1.0, 10)  # c.x straight (its spline's cubic terms cancel)
+        sol.y[1200, 3] = np.nan
+    tracks = Tracks(sol, ["a.x", "b.x", "c.x"])
+    ours = _compiled_turns(*tracks.c, tracks.t, tracks.h, tracks.v)
+    plain = _turns(*tracks.c, tracks.t, tracks.h, tracks.v)
+    assert len(plain[1]) > 100
+    for a, b in zip(ours, plain):
+        assert a.dtype == b.dtype and np.array_equal(a, b, equal_nan=True)
+    t = tracks.t
+    for t0, t1 in ((t[0], t[-1]), (0.3, 0.9), (0.5, 0.5 + 1e-7), (t[400], t[401] + 1e-6), (t[400], t[402])):
+        ia, ib = _pieces(t, [t0, t1])
+        ours = np.empty(len(tracks))
+        _compiled(_integrals_loop)(*tracks.c, tracks.h, ia, ib, t0 - t[ia], t1 - t[ib], ours)
+        assert np.array_equal(ours, tracks._integral(ia, ib, t0 - t[ia], t1 - t[ib]), equal_nan=True)
+        alone = Tracks(sol, ["b.x"])  # one coordinate: its pieces summed in order too, not pairwise
+        _compiled(_integrals_loop)(*alone.c, alone.h, ia, ib, t0 - t[ia], t1 - t[ib], ours[:1])
+        assert np.array_equal(ours[:1], alone._integral(ia, ib, t0 - t[ia], t1 - t[ib]), equal_nan=True)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_crossings_are_scipys(seed):
+    # the root finder works only the pieces near the level (those between made one constant each): the
+    # crossings of the whole record, of a window and in each direction against PPoly.solve over every piece
+    # of scipy's curve; a crossing's time moves by the value's error over the slope there, and the knot's
+    # rounding when added
+    t, curves, tracks = both(seed)
+    rng = np.random.default_rng(seed + 20)
+    for j, curve in enumerate(curves):
+        lo, hi = tracks[j].span(t[0], t[-1])
+        for level in (0.0, rng.uniform(lo, hi), tracks[j].x[800], hi + 1.0):
+            roots = curve.solve(level, discontinuity=False, extrapolate=False)
+            roots = np.unique(roots[np.isfinite(roots)])
+            rate = curve(roots, 1)
+            for direction, kept in ((1, rate > 0), (-1, rate < 0), (0, rate != 0)):
+                for t0, t1 in ((t[0], t[-1]), (0.3, 0.9)):
+                    want = roots[kept & (roots >= t0) & (roots <= t1)]
+                    ours = tracks[j].crossings(level, direction, t0, t1)
+                    assert len(ours) == len(want) and (level > hi or len(want) > 0)
+                    error = 16 * EPS * magnitude(curve, want) / np.abs(curve(want, 1)) + 4 * EPS * np.abs(want)
+                    assert np.all(np.abs(ours - want) <= error)

@@ -14,8 +14,13 @@ step and interval rules) done on arrays; the crossings of a level, roots of cubi
 piece by piece.
 """
 
+import functools
+import math
+
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
+
+from ..solvers.kernels import use_numba
 
 __all__ = ["Track", "Tracks", "ranges_reduce"]
 
@@ -102,6 +107,147 @@ def _turning_points(c, knots, h, rates):
     return np.repeat(rows, 2)[found.ravel()], t[found]
 
 
+def _turns(c0, c1, c2, c3, knots, h, rates):
+    """(offsets, times, values, signs) of the local extrema of every row's piecewise cubic (power coefficients
+    c0..c3, each (rows, pieces), on the knots, h their steps, rates the slopes at the knots): the zero slopes
+    of :func:`_turning_points`, a root found twice (at a shared knot, a double root) once, an inflection with
+    zero slope (no curvature) dropped, each valued on the piece :func:`_pieces` gives its time."""
+    c = c0, c1, c2, c3
+    rows, t = _turning_points(c, knots, h, rates)
+    new = np.ones(len(t), dtype=bool)
+    new[1:] = (rows[1:] != rows[:-1]) | (t[1:] != t[:-1])
+    rows, t = rows[new], t[new]
+    i = _pieces(knots, t)
+    s = t - knots[i]
+    parts = [p[rows, i] for p in c]
+    curvature = _power_sum(*parts, s, 2)
+    turn = curvature != 0  # an inflection with zero slope is no extremum
+    values = _power_sum(*(p[turn] for p in parts), s[turn], 0)
+    offsets = np.searchsorted(rows[turn], np.arange(len(c0) + 1))
+    return offsets, t[turn], values, np.where(curvature[turn] < 0, 1, -1)
+
+
+def _turns_loop(c0, c1, c2, c3, knots, h, rates, offsets, times, values, signs):
+    """:func:`_turns` as loops over the rows and their pieces, for numba (:func:`_compiled_turns`): the same
+    operations in the same order on each number (the one-side test, the quadratic formula and its Newton step,
+    the piece of each root, its curvature and value), so the same extrema to the bit; ``times``, ``values``
+    and ``signs`` filled to the count returned, ``offsets`` to the rows' starts."""
+    rows, n = c0.shape
+    count = 0
+    for j in range(rows):
+        offsets[j] = count
+        # the row's largest slope magnitude, at the knots and the pieces' middle Bernstein coefficients (NaN
+        # if one is, as numpy's max gives it: then no piece is on one side)
+        top, nan = 0.0, False
+        for i in range(n + 1):
+            r = abs(rates[j, i])
+            nan = nan or r != r
+            if r > top:
+                top = r
+        for i in range(n):
+            r = abs(rates[j, i] + c1[j, i] * h[i])
+            nan = nan or r != r
+            if r > top:
+                top = r
+        margin = math.nan if nan else 1e-9 * top
+        last = math.nan  # the row's last root, which a root at the same time repeats
+        for i in range(n):
+            r0, r1 = rates[j, i], rates[j, i + 1]
+            middle = r0 + c1[j, i] * h[i]
+            if (r0 > margin and r1 > margin and middle > margin) or (r0 < -margin and r1 < -margin
+                                                                     and middle < -margin):
+                continue
+            a0, a1, a2 = c0[j, i] * 3.0, c1[j, i] * 2.0, c2[j, i]
+            d = a1 * a1 - 4 * a0 * a2
+            w = -a1 + (1.0 if a1 < 0 else -1.0) * math.sqrt(0.0 if d < 0.0 else d)
+            near = w / (2 * a0)
+            linear = a0 == 0 and a1 != 0
+            both = a0 != 0 and d >= 0
+            lo, hi = math.inf, math.inf
+            for k in range(2):
+                if k == 0:
+                    root, real = (-a2 / a1 if linear else near), linear or both
+                else:
+                    root, real = (near if d == 0 else (2 * a2) / w), both
+                f = a2 + a1 * root + a0 * (root * root)
+                df = a1 + a0 * root * 2
+                step = f / df
+                if df != 0 and abs(step) < abs(root):
+                    root = root - step
+                at = root + knots[i]
+                if not (real and knots[i] <= at and at <= knots[i + 1]):
+                    at = math.inf
+                if k == 0:
+                    lo = at
+                else:
+                    lo, hi = (lo, at) if lo <= at else (at, lo)
+            for at in (lo, hi):
+                if at == math.inf or at == last:
+                    continue
+                last = at
+                p = i + 1 if at == knots[i + 1] and i + 1 < n else i  # the piece _pieces gives the time
+                s = at - knots[p]
+                curvature = _power_sum(c0[j, p], c1[j, p], c2[j, p], c3[j, p], s, 2)
+                if curvature != 0:
+                    times[count] = at
+                    values[count] = _power_sum(c0[j, p], c1[j, p], c2[j, p], c3[j, p], s, 0)
+                    signs[count] = 1 if curvature < 0 else -1
+                    count += 1
+    offsets[rows] = count
+    return count
+
+
+def _integrals_loop(c0, c1, c2, c3, h, ia, ib, sa, sb, out):
+    """out[j] = row j's integral from local time sa of piece ia to sb of piece ib: :meth:`Tracks.averages`'s sum
+    as a loop for numba (:func:`_compiled`), each piece's integral and the sum in the same order, so the same
+    to the bit."""
+    for j in range(c0.shape[0]):
+        fa = _antiderivative(c0[j, ia], c1[j, ia], c2[j, ia], c3[j, ia], sa)
+        fb = _antiderivative(c0[j, ib], c1[j, ib], c2[j, ib], c3[j, ib], sb)
+        if ia == ib:
+            out[j] = fb - fa
+            continue
+        total = _antiderivative(c0[j, ia], c1[j, ia], c2[j, ia], c3[j, ia], h[ia]) - fa
+        for i in range(ia + 1, ib):
+            total = total + _antiderivative(c0[j, i], c1[j, i], c2[j, i], c3[j, i], h[i])
+        out[j] = total + fb
+
+
+_COMPILED = {}  # numba's loops by name, made once a process (and cached on disk)
+
+
+def _compiled(loop):
+    """numba's compilation of ``loop`` (:func:`_turns_loop`, :func:`_integrals_loop`), the power sums it calls
+    registered as their own nopython implementations (one source of their arithmetic for both paths)."""
+    if loop.__name__ not in _COMPILED:
+        import numba
+        from numba.extending import overload
+
+        if not _COMPILED:
+            for func in (_power_sum, _antiderivative):
+                overload(func, jit_options={"cache": True, "forceinline": True})(_itself(func))
+        _COMPILED[loop.__name__] = numba.njit(cache=True, nogil=True, error_model="numpy")(loop)
+    return _COMPILED[loop.__name__]
+
+
+def _itself(func):
+    """numba's typing function for ``func`` implemented by itself (with func's signature, as numba asks)."""
+    @functools.wraps(func)
+    def typing(*args):
+        return func
+    return typing
+
+
+def _compiled_turns(c0, c1, c2, c3, knots, h, rates):
+    """:func:`_turns` by numba's compilation of :func:`_turns_loop` (the extrema a reading asks for of every
+    coordinate: one loop over the record's pieces instead of some twenty array passes)."""
+    rows, n = c0.shape
+    offsets, signs = np.empty(rows + 1, dtype=np.int64), np.empty(2 * rows * n, dtype=np.int64)
+    times, values = np.empty(2 * rows * n), np.empty(2 * rows * n)
+    count = _compiled(_turns_loop)(c0, c1, c2, c3, knots, h, rates, offsets, times, values, signs)
+    return offsets, times[:count], values[:count], signs[:count]
+
+
 class Tracks:
     """The named coordinates of a solution as C1 piecewise cubics on its sample times, made and read
     together; ``tracks[j]`` and iteration give each one's :class:`Track`.
@@ -180,18 +326,7 @@ class Tracks:
         """(offsets, times, values, signs) of every coordinate's local extrema over the record: those of
         coordinate j at [offsets[j], offsets[j + 1]), times increasing, +1 for a maximum, -1 for a minimum."""
         if self._turns is None:  # once: readers ask for many windows
-            rows, t = _turning_points(self.c, self.t, self.h, self.v)
-            new = np.ones(len(t), dtype=bool)
-            new[1:] = (rows[1:] != rows[:-1]) | (t[1:] != t[:-1])
-            rows, t = rows[new], t[new]
-            i = _pieces(self.t, t)
-            s = t - self.t[i]
-            parts = [c[rows, i] for c in self.c]
-            curvature = _power_sum(*parts, s, 2)
-            turn = curvature != 0  # an inflection with zero slope is no extremum
-            values = _power_sum(*(p[turn] for p in parts), s[turn], 0)
-            offsets = np.searchsorted(rows[turn], np.arange(len(self) + 1))
-            self._turns = offsets, t[turn], values, np.where(curvature[turn] < 0, 1, -1)
+            self._turns = (_compiled_turns if use_numba() else _turns)(*self.c, self.t, self.h, self.v)
         return self._turns
 
     def spans(self, t0, t1):
@@ -230,19 +365,28 @@ class Tracks:
             if t1 <= t0:
                 self._averages[key] = self(t0)
                 return self._averages[key]
-            if self._integrals is None:  # (pieces, coordinates): a window's rows summed in order by one reduce
-                self._integrals = np.ascontiguousarray(_antiderivative(*self.c, self.h).T)
             ia, ib = _pieces(self.t, [t0, t1])
-            fa = _antiderivative(*(c[:, ia] for c in self.c), t0 - self.t[ia])
-            fb = _antiderivative(*(c[:, ib] for c in self.c), t1 - self.t[ib])
-            if ia == ib:
-                total = fb - fa
+            sa, sb = t0 - self.t[ia], t1 - self.t[ib]
+            if use_numba():
+                total = np.empty(len(self))
+                _compiled(_integrals_loop)(*self.c, self.h, ia, ib, sa, sb, total)
             else:
-                terms = np.empty((ib - ia + 1, len(self)))
-                terms[0], terms[1:-1], terms[-1] = self._integrals[ia] - fa, self._integrals[ia + 1:ib], fb
-                total = np.add.reduce(terms, axis=0)  # along the outer axis: row after row, in order
+                total = self._integral(ia, ib, sa, sb)
             self._averages[key] = total / (t1 - t0)
         return self._averages[key]
+
+    def _integral(self, ia, ib, sa, sb):
+        """Every coordinate's integral from local time sa of piece ia to sb of piece ib, by arrays."""
+        if self._integrals is None:  # (pieces, coordinates): a window's rows summed in order
+            self._integrals = np.ascontiguousarray(_antiderivative(*self.c, self.h).T)
+        fa = _antiderivative(*(c[:, ia] for c in self.c), sa)
+        fb = _antiderivative(*(c[:, ib] for c in self.c), sb)
+        if ia == ib:
+            return fb - fa
+        terms = np.empty((ib - ia + 1, len(self)))
+        terms[0], terms[1:-1], terms[-1] = self._integrals[ia] - fa, self._integrals[ia + 1:ib], fb
+        # row after row, in order: an accumulation is (numpy's reduce sums one column pairwise)
+        return np.add.accumulate(terms, axis=0)[-1]
 
     def rate_spans(self, t0, t1):
         """Range of every coordinate's rate over [t0, t1], from the samples and the two ends."""
@@ -278,15 +422,24 @@ class Track:
         i1 = min(int(np.searchsorted(x, t1, side="left")) + 1, len(x) - 1)
         c, h = np.array([c[i0:i1] for c in self.c]), np.diff(x[i0:i1 + 1])
         # a piece whose Bezier hull (its Bernstein coefficients over the piece) stays off the level
-        # beyond round-off has no root there: made a constant off the level, which has none either, and
-        # costs the root finder nothing (the others are the cubics it solves, each by an eigenproblem)
+        # beyond round-off has no root there; the root finder solves the others (each cubic by an
+        # eigenproblem), each run of pieces off the level between them made one constant off the level,
+        # which has none either: every piece's roots are its own, found in its own local time
         a1, a2, a3 = c[2] * h, c[1] * h**2, c[0] * h**3
         hull = np.array([c[3], c[3] + a1 / 3, c[3] + (2 * a1 + a2) / 3, c[3] + a1 + a2 + a3]) - level
         margin = 1e-9 * (abs(level) + np.abs(hull).max(initial=0.0))
-        off = (hull.min(axis=0) > margin) | (hull.max(axis=0) < -margin)
-        c[:, off] = 0.0
-        c[3, off] = level + 1.0 + abs(level)
-        piece = PPoly.construct_fast(c, x[i0:i1 + 1], extrapolate=False)
+        near = np.flatnonzero((hull.min(axis=0) <= margin) & (hull.max(axis=0) >= -margin))
+        if not len(near):
+            return np.empty(0)
+        # each near piece's place among the near pieces and the constants between them
+        at = np.arange(len(near))
+        at[1:] += np.cumsum(near[1:] > near[:-1] + 1)
+        pieces = np.zeros((4, at[-1] + 1))
+        pieces[3] = level + 1.0 + abs(level)
+        pieces[:, at] = c[:, near]
+        knots = np.empty(at[-1] + 2)
+        knots[at], knots[at + 1] = x[i0 + near], x[i0 + near + 1]
+        piece = PPoly.construct_fast(pieces, knots, extrapolate=False)
         roots = piece.solve(level, discontinuity=False, extrapolate=False)
         roots = np.unique(roots[np.isfinite(roots) & (roots >= t0) & (roots <= t1)])
         rate = self(roots, 1)
