@@ -130,8 +130,8 @@ def test_the_tops_of_intervals_are_their_spans_tops():
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 5])
-def test_the_compiled_extrema_and_integrals_are_the_numpy_ones_to_the_bit(seed):
-    # the extrema and the windows' integrals by numba's loops (the default) and by the array passes
+def test_the_compiled_curves_extrema_and_integrals_are_the_numpy_ones_to_the_bit(seed, monkeypatch):
+    # the Hermite coefficients, the extrema and the windows' integrals by numba's loops (the default) and by the array passes
     # (AEROELASTIC_NUMBA=0) do the same operations in the same order on each number; numba compiles without
     # fast-math (no reassociation, no fused multiply-add), so the two agree to the bit: on records with a flat
     # stretch, a turn exactly at a sample (a root on a shared knot, found twice), straight pieces (a linear
@@ -145,6 +145,11 @@ def test_the_compiled_extrema_and_integrals_are_the_numpy_ones_to_the_bit(seed):
         sol.y[1000:1010, 4] = np.linspace(0.0, 1.0, 10)  # c.x straight (its spline's cubic terms cancel)
         sol.y[1200, 3] = np.nan
     tracks = Tracks(sol, ["a.x", "b.x", "c.x"])
+    with monkeypatch.context() as plain_path:
+        plain_path.setenv("AEROELASTIC_NUMBA", "0")
+        plain = Tracks(sol, ["a.x", "b.x", "c.x"])
+    for a, b in zip(tracks.c + (tracks.v,), plain.c + (plain.v,)):
+        assert np.array_equal(a, b, equal_nan=True)
     ours = _compiled_turns(*tracks.c, tracks.t, tracks.h, tracks.v)
     plain = _turns(*tracks.c, tracks.t, tracks.h, tracks.v)
     assert len(plain[1]) > 100

@@ -547,7 +547,10 @@ class _Labels:
     def __init__(self, events):
         if hasattr(events, "to_arrays"):  # an EventLog: its codes read, no Event built for each
             t, codes, names = events.to_arrays()
-            names = [f"{names[c]}:{names[a]}" for c, _, a in codes.tolist()]
+            # one label per (component, mode entered) pair, of which a record has a few
+            pairs, which = np.unique(codes[:, 0].astype(np.int64) * len(names) + codes[:, 2], return_inverse=True)
+            text = [f"{names[p // len(names)]}:{names[p % len(names)]}" for p in pairs.tolist()]
+            names = [text[k] for k in which.tolist()]
         else:
             t = np.array([e.t for e in events], dtype=float)
             names = [f"{e.component}:{e.after}" for e in events]
@@ -578,11 +581,11 @@ def _periodicity(curves, up, labels, *, tol, max_period, t0, t1):
     for n in range(1, max_period + 1):
         if len(up) - n < 2:  # two comparisons at least
             break
-        drift = np.abs(points[n:] - points[:-n]).max()
+        if not np.abs(points[n:] - points[:-n]).max() <= tol:  # the returns drift (or are NaN): tested first
+            continue
         spans = up[n:] - up[:-n]
         jitter = np.abs(spans - spans.mean()).max() / spans.mean()
-        same_events = all(between[i] == between[i + n] for i in range(len(between) - n))
-        if drift <= tol and jitter <= tol and same_events:
+        if jitter <= tol and all(between[i] == between[i + n] for i in range(len(between) - n)):
             return n
     return None
 

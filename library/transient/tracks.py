@@ -197,6 +197,17 @@ def _turns_loop(c0, c1, c2, c3, knots, h, rates, offsets, times, values, signs):
     return count
 
 
+def _hermite_loop(rows, x, v, h, c0, c1):
+    """c0 and c1 of the rows' Hermite cubics, :meth:`Tracks._hermite` as a loop for numba (:func:`_compiled`):
+    the same operations in the same order on each piece, so the same coefficients to the bit."""
+    for j in rows:
+        for i in range(len(h)):
+            slope = (x[j, i + 1] - x[j, i]) / h[i]
+            lean = ((v[j, i] + v[j, i + 1]) - 2 * slope) / h[i]
+            c0[j, i] = lean / h[i]
+            c1[j, i] = (slope - v[j, i]) / h[i] - lean
+
+
 def _integrals_loop(c0, c1, c2, c3, h, ia, ib, sa, sb, out):
     """out[j] = row j's integral from local time sa of piece ia to sb of piece ib: :meth:`Tracks.averages`'s sum
     as a loop for numba (:func:`_compiled`), each piece's integral and the sum in the same order, so the same
@@ -217,8 +228,9 @@ _COMPILED = {}  # numba's loops by name, made once a process (and cached on disk
 
 
 def _compiled(loop):
-    """numba's compilation of ``loop`` (:func:`_turns_loop`, :func:`_integrals_loop`), the power sums it calls
-    registered as their own nopython implementations (one source of their arithmetic for both paths)."""
+    """numba's compilation of ``loop`` (:func:`_hermite_loop`, :func:`_turns_loop`, :func:`_integrals_loop`),
+    the power sums it calls registered as their own nopython implementations (one source of their arithmetic
+    for both paths)."""
     if loop.__name__ not in _COMPILED:
         import numba
         from numba.extending import overload
@@ -283,7 +295,9 @@ class Tracks:
         c0, c1 = np.empty((k, len(h))), np.empty((k, len(h)))
         self.c = c0, c1, self.v[:, :-1], self.x[:, :-1]
         splined = [j for j in range(k) if j not in rated]
-        if rated:
+        if rated and use_numba():
+            _compiled(_hermite_loop)(np.array(rated), self.x, self.v, h, c0, c1)
+        elif rated:
             self._hermite(rated if splined else slice(None))
         for j in splined:  # the spline solves for the rates
             c0[j], c1[j], self.v[j, :-1], _ = CubicSpline(self.t, self.x[j]).c
@@ -393,8 +407,9 @@ class Tracks:
         key = (float(t0), float(t1))
         if key not in self._rate_spans:
             lo, hi = np.searchsorted(self.t, t0, side="left"), np.searchsorted(self.t, t1, side="right")
-            values = np.concatenate((self.v[:, lo:hi], self([t0, t1], 1)), axis=1)
-            self._rate_spans[key] = values.max(axis=1) - values.min(axis=1)
+            inside, ends = self.v[:, lo:hi], self([t0, t1], 1)
+            top = np.maximum(inside.max(axis=1, initial=-np.inf), ends.max(axis=1))
+            self._rate_spans[key] = top - np.minimum(inside.min(axis=1, initial=np.inf), ends.min(axis=1))
         return self._rate_spans[key]
 
 
