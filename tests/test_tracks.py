@@ -130,8 +130,8 @@ def test_the_tops_of_intervals_are_their_spans_tops():
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 5])
-def test_the_compiled_curves_extrema_and_integrals_are_the_numpy_ones_to_the_bit(seed, monkeypatch):
-    # the Hermite coefficients, the extrema and the windows' integrals by numba's loops (the default) and by the array passes
+def test_the_compiled_curves_extrema_integrals_and_crossings_are_the_numpy_ones_to_the_bit(seed, monkeypatch):
+    # the Hermite coefficients, the extrema, the windows' integrals and the crossings by numba's loops (the default) and by the array passes
     # (AEROELASTIC_NUMBA=0) do the same operations in the same order on each number; numba compiles without
     # fast-math (no reassociation, no fused multiply-add), so the two agree to the bit: on records with a flat
     # stretch, a turn exactly at a sample (a root on a shared knot, found twice), straight pieces (a linear
@@ -164,6 +164,14 @@ def test_the_compiled_curves_extrema_and_integrals_are_the_numpy_ones_to_the_bit
         alone = Tracks(sol, ["b.x"])  # one coordinate: its pieces summed in order too, not pairwise
         _compiled(_integrals_loop)(*alone.c, alone.h, ia, ib, t0 - t[ia], t1 - t[ib], ours[:1])
         assert np.array_equal(ours[:1], alone._integral(ia, ib, t0 - t[ia], t1 - t[ib]), equal_nan=True)
+        # the crossings of the mean (a hull's last bits may differ: not its roots), of the curves without NaN
+        for track in (track for track in tracks if np.isfinite(track.v).all()):
+            level = track.x.mean()
+            for direction in (1, -1, 0):
+                ours = track.crossings(level, direction, t0, t1)
+                with monkeypatch.context() as plain_path:
+                    plain_path.setenv("AEROELASTIC_NUMBA", "0")
+                    assert np.array_equal(ours, track.crossings(level, direction, t0, t1))
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

@@ -532,12 +532,13 @@ def _line(t, y):
 
 def _rate(times, half):
     """Exponential rate of the envelope by least squares of log(half) against
-    time, and the fraction of the variance of log(half) the fit explains (R^2)."""
+    time, the fraction of the variance of log(half) the fit explains (R^2), and
+    the fit's log(half) at time zero."""
     good = half > 0
     if good.sum() < 2:
-        return math.nan, 0.0
-    slope, _, explained = _line(times[good], np.log(half[good]))
-    return float(slope), float(explained)
+        return math.nan, 0.0, math.nan
+    slope, intercept, explained = _line(times[good], np.log(half[good]))
+    return float(slope), float(explained), float(intercept)
 
 
 class _Labels:
@@ -796,7 +797,7 @@ def _oscillation(reading, ref, tracks, moving, up, labels, *, divergence_factor,
     tol = reading.tol
     t_max, half, cycles = _cycles(ref, up)
     cycle = float(np.mean(np.diff(up)))
-    sigma, explained = _rate(t_max, half)
+    sigma, explained, intercept = _rate(t_max, half)
     split = len(half) // 2
     early, late = ((_rate(t_max[:split], half[:split])[0], _rate(t_max[split:], half[split:])[0])
                    if split >= 2 else (sigma, sigma))
@@ -809,7 +810,7 @@ def _oscillation(reading, ref, tracks, moving, up, labels, *, divergence_factor,
     in_cycles = len(labels(up[0], up[-1])) / (len(up) - 1)
     kw = dict(growth_rate=sigma, reference=ref.name, events_per_cycle=in_cycles, **reading.common)
 
-    law, described = _growth_law(t_max, half, sigma, per_cycle)
+    law, described = _growth_law(t_max, half, sigma, intercept, per_cycle)
     kw["growth_law"] = law
     if (per_cycle > tol and (steady or law == "linear")) or growth > divergence_factor:
         kw["steady_growth"] = bool((per_cycle > tol and steady) or growth > divergence_factor)
@@ -922,18 +923,18 @@ def _without_oscillation(ref, tracks, events, t0, t1, tol, result, at_rest, comm
                   **common)
 
 
-def _growth_law(times, half, sigma, per_cycle):
+def _growth_law(times, half, sigma, intercept, per_cycle):
     """("exponential" | "linear", words) for a growing envelope: the law whose
     least-squares fit explains more of the envelope's variance (a linear
-    growth, as at a resonance, has no exponential rate)."""
+    growth, as at a resonance, has no exponential rate); sigma and intercept
+    are :func:`_rate`'s fit of log(half)."""
     good = half > 0
     if good.sum() >= 3:
         t, y = times[good], half[good]
-        slope, intercept, linear = _line(t, y)
+        slope, _, linear = _line(t, y)
         # log-envelope variance and envelope variance are not the same measure: compare the residuals
         # of both fits on the envelope itself
-        log_slope, log_intercept, _ = _line(t, np.log(y))
-        exp_fit = np.exp(log_slope * t + log_intercept)
+        exp_fit = np.exp(sigma * t + intercept)
         total = np.sum((y - y.mean()) ** 2)
         exponential = 1.0 - np.sum((y - exp_fit) ** 2) / total if total > 0 else 0.0
         if linear > exponential and linear >= _STEADY:

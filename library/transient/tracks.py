@@ -224,13 +224,39 @@ def _integrals_loop(c0, c1, c2, c3, h, ia, ib, sa, sb, out):
         out[j] = total + fb
 
 
+def _hull(c0, c1, c2, c3, h, level):
+    """(least, largest) of each piece's Bernstein coefficients less ``level`` (arrays over the pieces of one
+    coordinate, power coefficients c0..c3 and steps h), and the largest magnitude of them all (NaN if one is)."""
+    a1, a2, a3 = c2 * h, c1 * h**2, c0 * h**3
+    hull = np.array([c3, c3 + a1 / 3, c3 + (2 * a1 + a2) / 3, c3 + a1 + a2 + a3]) - level
+    return hull.min(axis=0), hull.max(axis=0), np.abs(hull).max(initial=0.0)
+
+
+def _hull_loop(c0, c1, c2, c3, h, level, lo, hi):
+    """:func:`_hull` as a loop for numba (:func:`_compiled`), ``lo`` and ``hi`` filled. h cubed is a product
+    here and numpy's power there, which may differ in the last bit: the hull then moves by round-off, which
+    the margin a crossing allows it (1e-9 of the largest) covers, so the same pieces with roots are kept."""
+    top, nan = 0.0, False
+    for i in range(len(h)):
+        a1, a2, a3 = c2[i] * h[i], c1[i] * (h[i] * h[i]), c0[i] * (h[i] * h[i] * h[i])
+        least, largest, bad = math.inf, -math.inf, False
+        for b in (c3[i] - level, c3[i] + a1 / 3 - level, c3[i] + (2 * a1 + a2) / 3 - level,
+                  c3[i] + a1 + a2 + a3 - level):
+            bad = bad or b != b
+            least, largest = min(least, b), max(largest, b)
+            top = max(top, abs(b))
+        nan = nan or bad
+        lo[i], hi[i] = (math.nan, math.nan) if bad else (least, largest)
+    return lo, hi, math.nan if nan else top
+
+
 _COMPILED = {}  # numba's loops by name, made once a process (and cached on disk)
 
 
 def _compiled(loop):
-    """numba's compilation of ``loop`` (:func:`_hermite_loop`, :func:`_turns_loop`, :func:`_integrals_loop`),
-    the power sums it calls registered as their own nopython implementations (one source of their arithmetic
-    for both paths)."""
+    """numba's compilation of ``loop`` (:func:`_hermite_loop`, :func:`_turns_loop`, :func:`_integrals_loop`,
+    :func:`_hull_loop`), the power sums it calls registered as their own nopython implementations (one source
+    of their arithmetic for both paths)."""
     if loop.__name__ not in _COMPILED:
         import numba
         from numba.extending import overload
@@ -435,15 +461,15 @@ class Track:
         x = self.t
         i0 = max(int(np.searchsorted(x, t0, side="right")) - 2, 0)
         i1 = min(int(np.searchsorted(x, t1, side="left")) + 1, len(x) - 1)
-        c, h = np.array([c[i0:i1] for c in self.c]), np.diff(x[i0:i1 + 1])
+        c, h = [c[i0:i1] for c in self.c], np.diff(x[i0:i1 + 1])
         # a piece whose Bezier hull (its Bernstein coefficients over the piece) stays off the level
         # beyond round-off has no root there; the root finder solves the others (each cubic by an
         # eigenproblem), each run of pieces off the level between them made one constant off the level,
         # which has none either: every piece's roots are its own, found in its own local time
-        a1, a2, a3 = c[2] * h, c[1] * h**2, c[0] * h**3
-        hull = np.array([c[3], c[3] + a1 / 3, c[3] + (2 * a1 + a2) / 3, c[3] + a1 + a2 + a3]) - level
-        margin = 1e-9 * (abs(level) + np.abs(hull).max(initial=0.0))
-        near = np.flatnonzero((hull.min(axis=0) <= margin) & (hull.max(axis=0) >= -margin))
+        lo, hi, top = _compiled(_hull_loop)(*c, h, level, np.empty(len(h)), np.empty(len(h))) if use_numba() else \
+            _hull(*c, h, level)
+        margin = 1e-9 * (abs(level) + top)
+        near = np.flatnonzero(~((lo > margin) | (hi < -margin)))
         if not len(near):
             return np.empty(0)
         # each near piece's place among the near pieces and the constants between them
@@ -451,7 +477,8 @@ class Track:
         at[1:] += np.cumsum(near[1:] > near[:-1] + 1)
         pieces = np.zeros((4, at[-1] + 1))
         pieces[3] = level + 1.0 + abs(level)
-        pieces[:, at] = c[:, near]
+        for row, p in zip(pieces, c):
+            row[at] = p[near]
         knots = np.empty(at[-1] + 2)
         knots[at], knots[at + 1] = x[i0 + near], x[i0 + near + 1]
         piece = PPoly.construct_fast(pieces, knots, extrapolate=False)
