@@ -34,6 +34,7 @@ class SplineTrack:
         self.name, self.quantity = solution.state_names[i], solution.quantities[i]
         keep = np.concatenate(([True], np.diff(solution.t) > 0))
         self.t, self.x = solution.t[keep], solution.y[keep, i]
+        self.h = np.diff(self.t)
         if self.name + "_dot" in solution.state_names:
             self.v = solution.y[keep, solution.state_names.index(self.name + "_dot")]
             self.curve = CubicHermiteSpline(self.t, self.x, self.v)

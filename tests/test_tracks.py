@@ -176,10 +176,10 @@ def test_the_compiled_curves_extrema_integrals_and_crossings_are_the_numpy_ones_
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_crossings_are_scipys(seed):
-    # the root finder works only the pieces near the level (those between made one constant each): the
-    # crossings of the whole record, of a window and in each direction against PPoly.solve over every piece
-    # of scipy's curve; a crossing's time moves by the value's error over the slope there, and the knot's
-    # rounding when added
+    # the root finder works only the pieces near the level (those between made one constant each) and, for
+    # one direction, not those whose slope goes the other way throughout: the crossings of the whole record,
+    # of a window and in each direction against PPoly.solve over every piece of scipy's curve; a crossing's
+    # time moves by the value's error over the slope there, and the knot's rounding when added
     t, curves, tracks = both(seed)
     rng = np.random.default_rng(seed + 20)
     for j, curve in enumerate(curves):

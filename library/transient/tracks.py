@@ -299,7 +299,8 @@ class Tracks:
 
     def __init__(self, solution, names):
         t = np.asarray(solution.t, dtype=float)
-        keep = np.flatnonzero(np.concatenate(([True], np.diff(t) > 0)))  # a restart may repeat a time
+        steps = np.diff(t)
+        keep = np.flatnonzero(np.concatenate(([True], steps > 0)))  # a restart may repeat a time
         self.t = t[keep]
         columns = [solution.index(n) for n in names]
         self.names = [solution.state_names[i] for i in columns]
@@ -310,7 +311,7 @@ class Tracks:
         if len(keep) < len(t):
             samples = samples[keep]
         samples = np.ascontiguousarray(samples.T)
-        k, h = len(columns), np.diff(self.t)
+        k, h = len(columns), steps if len(keep) == len(t) else np.diff(self.t)
         self.h = h
         self.x = samples[:k]
         self.v = samples[k:] if len(rated) == k else np.empty_like(self.x)
@@ -445,7 +446,7 @@ class Track:
     def __init__(self, tracks, j):
         self.tracks, self.row = tracks, j
         self.name, self.quantity = tracks.names[j], tracks.quantities[j]
-        self.t, self.x, self.v = tracks.t, tracks.x[j], tracks.v[j]
+        self.t, self.h, self.x, self.v = tracks.t, tracks.h, tracks.x[j], tracks.v[j]
         self.c = tuple(c[j] for c in tracks.c)  # (c0, c1, c2, c3) of its pieces
 
     def __call__(self, t, nu=0):
@@ -461,7 +462,7 @@ class Track:
         x = self.t
         i0 = max(int(np.searchsorted(x, t0, side="right")) - 2, 0)
         i1 = min(int(np.searchsorted(x, t1, side="left")) + 1, len(x) - 1)
-        c, h = [c[i0:i1] for c in self.c], np.diff(x[i0:i1 + 1])
+        c, h = [c[i0:i1] for c in self.c], self.h[i0:i1]
         # a piece whose Bezier hull (its Bernstein coefficients over the piece) stays off the level
         # beyond round-off has no root there; the root finder solves the others (each cubic by an
         # eigenproblem), each run of pieces off the level between them made one constant off the level,
@@ -469,7 +470,15 @@ class Track:
         lo, hi, top = _compiled(_hull_loop)(*c, h, level, np.empty(len(h)), np.empty(len(h))) if use_numba() else \
             _hull(*c, h, level)
         margin = 1e-9 * (abs(level) + top)
-        near = np.flatnonzero(~((lo > margin) | (hi < -margin)))
+        off = (lo > margin) | (hi < -margin)
+        if direction:
+            # a piece whose slope's Bernstein hull (its rates at the ends, c2 + c1 h between) stays on the other
+            # side of zero beyond round-off (1e-9 of the window's largest) crosses only the other way: the rates
+            # at its roots have the other sign, whose roots the test below drops, so none is looked for
+            along = direction * np.concatenate((c[2], c[2] + c[1] * h, self.v[i0 + 1:i1 + 1]))
+            slope_margin = 1e-9 * np.abs(along).max(initial=0.0)
+            off |= (along < -slope_margin).reshape(3, -1).all(axis=0)
+        near = np.flatnonzero(~off)
         if not len(near):
             return np.empty(0)
         # each near piece's place among the near pieces and the constants between them
