@@ -763,6 +763,36 @@ def _resolve(t, m, y, fallen, n_fallen, crossed, trans, settleT, has_settle, AT,
     return -1, mode, n_ev
 
 
+def _step(m, y, last, frac, h, PhiT, gam, AT, c, W, scratch, y_new, Gm, g0m, GAm, Gcm, gn, dgn, basis):
+    """The state y_new at the end of a step of mode m from y (a fraction ``frac`` of it when ``last``, from the
+    step's series, whose number of terms it returns, -1 when they do not reach round-off; else by Phi: 0) and the
+    guards' values gn and rates dgn there."""
+    K = 0
+    modal = basis[0][m]
+    if last:
+        K = series(AT[m], c[m], y, h, W, scratch, basis[2][m], modal)
+        if K == 0:
+            return -1
+        evaluate(W, K, frac, y_new)
+    else:
+        advance(PhiT[m], basis[1][m], modal, y, gam[m], y_new)
+    affine(Gm, y_new, g0m, gn)
+    affine(GAm, y_new, Gcm, dgn)
+    return K
+
+
+def _pick(basis, m, y, out, peak):
+    """The states ``peaked`` of y in mode m made physical into ``out`` (returned) by their rows of T when m is
+    stepped in its modal basis and ``peak`` is kept; else the empty array (basis[13]): there they are read
+    from y itself, or not at all."""
+    if not (basis[0][m] and peak.shape[0]):
+        return basis[13]
+    Prow = basis[6]
+    for q in range(Prow.shape[1]):
+        out[q] = row_dot(Prow[m, q], y)
+    return out
+
+
 def _switch(t, m, y, y_sw, fallen, n_fallen, crossed, trans, settleT, has_settle, g0, Gc, look, ng, chatter, work, ev_t,
             ev_slot, ev_from, ev_to, ev_group, n_ev, group, basis):
     """:func:`_resolve` of the switch at (t, y_sw), y_sw in mode m's coordinates: made physical (T y_sw in a modal
@@ -842,7 +872,8 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
     on = np.zeros(nslot, dtype=np.bool_)
     watch = np.zeros(nslot, dtype=np.int64)
     crossed = np.zeros(nslot, dtype=np.int64)
-    none = basis[13]  # no values of the states peaked made already (emit, turning_peaks)
+    pk = np.empty((2, basis[6].shape[1]))  # the states peaked at the step's start and end, in a modal basis
+    p0 = _pick(basis, m, y, pk[0], peak)
     _guards_at_start(G[m], g0[m], GA[m], Gc[m], y, g, dg, on, fresh)
     while True:
         if t >= t_end:
@@ -851,17 +882,10 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
         h = H[m]
         last = t + h >= t_end
         frac = (t_end - t) / h if last else 1.0
-        K = 0
         modal, AB = basis[0][m], basis[2][m]
-        if last:
-            K = series(AT[m], c[m], y, h, W, scratch, AB, modal)
-            if K == 0:
-                return NO_SERIES, t, m, i_out, n_out, n_ev, 0
-            evaluate(W, K, frac, y_new)
-        else:
-            advance(PhiT[m], basis[1][m], modal, y, gam[m], y_new)
-        affine(Gm, y_new, g0m, gn)
-        affine(GAm, y_new, Gcm, dgn)
+        K = _step(m, y, last, frac, h, PhiT, gam, AT, c, W, scratch, y_new, Gm, g0m, GAm, Gcm, gn, dgn, basis)
+        if K < 0:
+            return NO_SERIES, t, m, i_out, n_out, n_ev, 0
         # which guards can fall within the step: a sign change; or samples both positive (or a guard that
         # started on its surface, as p(s) / s), whose Hermite cubic over the step, widened by a bound of its
         # fourth derivative over the step (ModeTable._guard_series), reaches -tol. The bound is first the
@@ -883,15 +907,17 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
         if n_out + 1 >= cap_out:
             return OUT_FULL, t, m, i_out, n_out, n_ev, 0
         if s_first > 1.0:
+            p1 = _pick(basis, m, y_new, pk[1], peak)
             if peak.shape[0]:  # a call passes 11 arrays: 70 ns, a fifth of a plain step at 6 states
-                turning_peaks(Tp, KP, TB, inv_d, pidx, m, y, y_new, frac, h, peak, a, a2, t, keep_from, basis, none, none)
+                turning_peaks(Tp, KP, TB, inv_d, pidx, m, y, y_new, frac, h, peak, a, a2, t, keep_from, basis, p0, p1)
             t = t_next
             assign(y, y_new)
+            assign(p0, p1)
             assign(g, gn)
             assign(dg, dgn)
             on[:] = False
             if every or last or (i_out < t_out.shape[0] and t_out[i_out] == t):
-                n_out = emit(out_t, out_y, out_m, n_out, t, y, m, peak, -np.inf if last else keep_from, basis, none)
+                n_out = emit(out_t, out_y, out_m, n_out, t, y, m, peak, -np.inf if last else keep_from, basis, p0)
                 if not every and i_out < t_out.shape[0] and t_out[i_out] == t:
                     i_out += 1
             if last:
@@ -904,16 +930,18 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
             evaluate(W, K, s_first, y_sw)
         elif not state_at(m, y, s_first, h, PhiT, gam, AT, c, halves, W, scratch, y_sw, basis):
             return NO_SERIES, t, m, i_out, n_out, n_ev, 0
-        turning_peaks(Tp, KP, TB, inv_d, pidx, m, y, y_sw, s_first, h, peak, a, a2, t, keep_from, basis, none, none)
+        p1 = _pick(basis, m, y_sw, pk[1], peak)
+        turning_peaks(Tp, KP, TB, inv_d, pidx, m, y, y_sw, s_first, h, peak, a, a2, t, keep_from, basis, p0, p1)
         n_fallen = _fallen_at(s_first, watch, n_watch, root, fallen)
         t = t_next
-        n_out = emit(out_t, out_y, out_m, n_out, t, y_sw, m, peak, keep_from, basis, none)
+        n_out = emit(out_t, out_y, out_m, n_out, t, y_sw, m, peak, keep_from, basis, p1)
         code, mode, n_next = _switch(t, m, y, y_sw, fallen, n_fallen, crossed, trans, settleT, has_settle, g0, Gc, look,
                                      ng, chatter, work, ev_t, ev_slot, ev_from, ev_to, ev_group, n_ev, counters[0], basis)
         if code >= 0:  # a bound fell, or the caller resolves the switch
             return code, t, m, i_out, n_out, n_ev, n_fallen
         counters[0] += 1
         m, n_ev = mode, n_next
+        p0 = _pick(basis, m, y, pk[0], peak)
         if n_ev + 2 * ng + 2 > cap_ev:
             return EVENTS_FULL, t, m, i_out, n_out, n_ev, 0
         _guards_at_start(G[m], g0[m], GA[m], Gc[m], y, g, dg, on, True)
@@ -1046,7 +1074,7 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                     advance(PhiT[m], basis[1][m], True, Y[order[start[m] + r]], gam[m], Z[r])
             else:
                 for r in range(k):
-                    Z[r, :] = Y[order[start[m] + r]]
+                    assign(Z[r], Y[order[start[m] + r]])
                 Z = np.dot(Z, PhiT[m])
                 Z += gam[m]
             U = np.dot(Z, ST[m])
@@ -1064,8 +1092,8 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                     turning_peaks(Tp, KP, TB, inv_d, pidx, m, Y[b], y_new, 1.0, h, peak[b], a, a2, t[b], keep_from[b],
                                   basis, V[b, 5 * nslot:], u[5 * nslot:])
                     t[b] = t[b] + h
-                    Y[b, :] = y_new
-                    V[b, :] = u
+                    assign(Y[b], y_new)
+                    assign(V[b], u)
                     if every[b]:
                         n_out[b] = emit(out_t[b], out_y[b], out_m[b], n_out[b], t[b], y_new, m, peak[b], keep_from[b],
                                         basis, u[5 * nslot:])
@@ -1128,7 +1156,7 @@ def _register():
     for func in (advance, to_basis, _picked, _into_basis, _out_of_basis, series, coefficients, poly, falling_root,
                  hermite, first_root, guard_series, derivative, evaluate, state_at, violated, emit, turning_peaks,
                  _switch, _extend, screen, _guards_at_start, _first_crossing, _requested_outputs, _fallen_at,
-                 _resolve, _bounces_below_tolerance, run, alone):
+                 _resolve, _bounces_below_tolerance, run, alone, _step, _pick):
         implement(func, func, func in _INLINED)
 
 
@@ -1634,7 +1662,9 @@ class Run:
     peak : (n,) array or None
         The largest magnitude of each state over the samples, those not kept
         included, and the coordinates' turning points (with ``keep_from`` of
-        :meth:`Propagator.run_batch`).
+        :meth:`Propagator.run_batch`); NaN (not tracked) for a state other than
+        the coordinates and their rates once the run has stepped a mode in its
+        modal basis.
     span : (2, n) array or None
         Each state's least and largest value from ``keep_from`` on, NaN where
         not exact (see :meth:`Propagator.run_batch`).
@@ -1711,7 +1741,7 @@ class Propagator:
         not kept (a summary's first half) but for the switching point a run
         hands back and its end; each Run's ``peak`` is then the largest
         magnitude of each state over all its samples and its coordinates'
-        turning points, and its ``span`` each state's least and largest value
+        turning points (NaN for the states :class:`Run` says), and its ``span`` each state's least and largest value
         from keep_from on, exact for the coordinates with a rate state (their
         turning points on the exact trajectory), NaN for the others (else
         both None)."""
