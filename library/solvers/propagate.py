@@ -55,7 +55,9 @@ least and largest values from ``keep_from`` on (a Run's ``span``), exact,
 which its amplitude in a summary's verdict is read from.
 
 A mode of a system of at least :data:`MODAL_STATES` states is stepped in its
-real modal basis where it has a well-conditioned one
+real modal basis, for a summary's or an events record's sampling (a full
+record's every sample would cost a product with T), where it has a
+well-conditioned one
 (:mod:`~aeroelastic.solvers.modal_basis`: y = T z, A = T L T^-1 with L
 block-diagonal, 1 x 1 blocks and 2 x 2 ``[[s, w], [-w, s]]``, refused for a
 defective matrix or cond(T) above ``MODAL_CONDITION``): its tables hold Phi,
@@ -127,7 +129,10 @@ NEIGHBOURS_STATES = 16
 #: below, the whole step's series costs less than the tables' expm and squarings
 HALVINGS = 3
 HALVING_STATES = 16
-#: Smallest system whose modes are stepped in their modal basis by default (:class:`ModeTable`'s ``modal``)
+#: Smallest system whose modes are stepped in their modal basis by default (:class:`ModeTable`'s ``modal``, for a
+#: summary's or an events record's sampling): the stabilator's batch of 64 summaries 1.06 x faster at 48 states
+#: and 1.5 x at 144 (row modal-basis), single runs of the random wings of 18 to 48 states within 3 % either way,
+#: 12 states 5 % slower
 MODAL_STATES = 16
 
 
@@ -1195,6 +1200,11 @@ class ModeTable:
         summary's, :meth:`_sampling_step`, whose table also holds the Taylor
         series of the coordinates that have a rate state, ``turning``, for their
         peaks between samples: :meth:`turning_rows`, :func:`turning_peaks`).
+    modal : bool or None
+        Step each mode in its real modal basis where it has a well-conditioned
+        one (:mod:`~aeroelastic.solvers.modal_basis`; True), or in the physical
+        basis (False); default: from :data:`MODAL_STATES` states on, with
+        ``sampling="motion"``.
     """
 
     def __init__(self, system, bounds, *, step, span, capacity=4, sampling="record", modal=None):
@@ -1219,7 +1229,9 @@ class ModeTable:
         coords = [names.index(q) for q in system.coordinates]
         rest = [i for i in coords if i not in self.turning[:, 0]]
         self.peaked = np.r_[self.turning[:, 0], self.turning[:, 1], rest].astype(np.int64)
-        self.modal_wanted = self.n >= MODAL_STATES if modal is None else bool(modal)
+        # by default a summary's or an events record's table (sampling "motion"), where it was measured faster;
+        # a full record's samples, one a step, would each cost the product with T the step saves
+        self.modal_wanted = self.n >= MODAL_STATES and sampling == "motion" if modal is None else bool(modal)
         # a summary's table (sampling "motion") reads those states physical at every step with the guards' rows
         # (screen_rows), where a modal mode would make them from T's rows twice a step (turning_peaks, emit)
         self.picked = len(self.peaked) if self.modal_wanted and sampling == "motion" else 0
