@@ -62,6 +62,22 @@ def test_fig2_batch_over_pitches_and_speeds_equals_the_runs_one_by_one(bridge, n
     assert sum(len(sol.events) for sol in many) > 200 * (span / 300.0)
 
 
+def test_members_past_the_kernels_buffers_log_what_their_runs_alone_log(bridge):
+    # Fig. 2 (175 ft/s, 600 s, alpha(0) = 0.1 and 0.15 deg): 435 and 425 switches, 4 982 and 4 953 samples,
+    # more than a batch member's buffers hold (256 events, 256 rows), so each member returns from the compiled
+    # loop many times and its instants are joined from the calls' arrays and logged whole: the same events
+    # (components, modes, times to the batch tests' 1e-10 s) and samples as the runs alone
+    case, system = bridge
+    system = system.at(speed=175.0)
+    initials = [{"alpha": np.radians(a)} for a in (0.1, 0.15)]
+    one = [simulate(system, 600.0, i) for i in initials]
+    many = simulate_batch(system, 600.0, initials)
+    same_runs(one, many)
+    assert all(len(sol.events) > 400 and len(sol.t) > 4900 for sol in many)
+    assert [(e.component, e.before, e.after) for e in many[0].events] == \
+        [(e.component, e.before, e.after) for e in one[0].events]
+
+
 @pytest.mark.parametrize("numba", PATHS)
 def test_freeplay_oscillator_batch_against_the_closed_form(numba, monkeypatch):
     # mass 2 kg, stop 800 N/m (w = 20 rad/s), band +-0.01 m, released at rest at d + X: edges at pi/(2w),

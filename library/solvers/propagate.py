@@ -86,6 +86,7 @@ import numpy as np
 from ..budget import check_steps
 from ..errors import ParameterError, SolverError
 from .content_cache import ContentCache, content_key
+from .instants import Instants
 from .kernels import use_numba
 from .modal_basis import band_dot, band_exponential, band_matrix, modal_basis
 
@@ -1662,9 +1663,10 @@ class Run:
     t, y : arrays
         Output times (time unit) from the start (first row the start state),
         states at them; a switching point carries the state before the switch.
-    instants : list
+    instants : Instants
         Switching instants resolved on the way, each a list of
-        ``(t, slot, key_before, key_after)`` in the order applied.
+        ``(t, slot, key_before, key_after)`` in the order applied (held as
+        arrays, :class:`~aeroelastic.solvers.instants.Instants`).
     key : tuple
         The mode at the end.
     outcome : {"done", "switch", "exceeded"}
@@ -1776,7 +1778,7 @@ class Propagator:
         i_out = np.array([np.searchsorted(x, t0, side="right") for x, t0 in zip(t_outs, t)], dtype=np.int64)
         ts = [[np.array([s[0]])] for s in starts]
         ys = [[Y[b][None, :].copy()] for b in range(B)]
-        instants = [[] for _ in range(B)]
+        events = [[] for _ in range(B)]
         budget = [np.inf if len(s) < 6 or s[5] is None else s[5] for s in starts]
         made = np.zeros(B, dtype=np.int64)
         cap_ev = 256
@@ -1799,13 +1801,8 @@ class Propagator:
             for b in active:
                 ts[b].append(out_t[b, :n_out[b]].copy())
                 ys[b].append(tab.physical(out_y[b, :n_out[b]], out_m[b, :n_out[b]]))
-                last, keys = None, tab.keys
-                # as lists: an element of an array read in Python is a new numpy scalar (Fig. 2: 435 events, 1 ms)
-                for t_s, slot, before, after, group in zip(*(e[b, :n_ev[b]].tolist() for e in ev)):
-                    if group != last:
-                        instants[b].append([])
-                        last = group
-                    instants[b][-1].append((t_s, slot, keys[before], keys[after]))
+                if n_ev[b]:  # as arrays: a tuple a switch kept the garbage collector busy (Instants)
+                    events[b].append([e[b, :n_ev[b]].copy() for e in ev])
                 made[b] += n_ev[b]
                 if code[b] in (OUT_FULL, EVENTS_FULL) and made[b] > budget[b]:
                     # past the caller's limit on switches (at most cap_ev more than it): stopped where it is, for
@@ -1824,7 +1821,8 @@ class Propagator:
                     if keep_from is not None and ts[b][-1][-1:].tolist() != [t[b]]:  # a switch before keep_from
                         ts[b].append(t[b:b + 1].copy())
                         ys[b].append(Y[b][None, :].copy())
-                    results[b] = Run(np.concatenate(ts[b]), np.vstack(ys[b]), instants[b], tab.keys[M[b]],
+                    results[b] = Run(np.concatenate(ts[b]), np.vstack(ys[b]), Instants.join(events[b], tab.keys),
+                                     tab.keys[M[b]],
                                      _OUTCOMES[int(code[b])], slots, *self._peaks(peak[b], keep_from))
             if grow:
                 capacity *= 2

@@ -48,11 +48,12 @@ class Segment:
         then the limits' functions), or None when the segment reached ``t_stop``.
     nfev : int
         Right-hand-side evaluations spent.
-    instants : list
+    instants : sequence
         Switches the back end made itself on the way (the exact propagator's
-        tabulated transitions): per switching instant a list of ``(t, slot,
-        key_before, key_after)`` in the order applied, for the loop to log and
-        to count against its chattering limits; empty for the integrators.
+        tabulated transitions, as :class:`~aeroelastic.solvers.instants.Instants`):
+        per switching instant a list of ``(t, slot, key_before, key_after)`` in
+        the order applied, for the loop to log and to count against its
+        chattering limits; empty for the integrators.
     key : tuple or None
         The mode at the end when the back end switched (else None: ``key``).
     peak : (n_states,) array or None

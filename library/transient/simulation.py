@@ -22,6 +22,7 @@ from ..solvers.cvode import CvodeBackend
 from ..solvers.cost import cheaper
 from ..solvers.exact import ExactBackend, stepwise_linear
 from ..solvers.guards import bouncing, chatter_tolerances, violated
+from ..solvers.instants import Instants
 from ..solvers.ida import IdaBackend
 from ..solvers.scipy_ivp import ScipyBackend
 from ..solvers.threads import small_blas
@@ -597,16 +598,12 @@ class _Member:
         limits on chattering (:meth:`switched`, called where one may be reached: past max_events, or an
         instant within min_dwell of the last; at any other the count of rapid switches restarts, below
         max_rapid_events, which is at least 1)."""
-        system, events, names = self.system, self.events, self.names
-        comps, add, count = system.switching.components, events.add, len(events)
+        if isinstance(instants, Instants):
+            instants = self._log_whole(instants)
+        add, count = self.events.add, len(self.events)
         for instant in instants:
             for t_s, slot, before, after in instant:
-                logged = names.get((slot, before, after))  # (component, before, after) of a (slot, key before, after)
-                if logged is None:
-                    j = system.guard_owner(slot)[0]
-                    logged = names[slot, before, after] = (comps[j].name, comps[j].modes[before[j]],
-                                                           comps[j].modes[after[j]])
-                add(t_s, *logged)
+                add(t_s, *self._names(slot, before, after))
             count += len(instant)
             t = instant[0][0]
             if count > self.max_events or (self.last_switch is not None and t - self.last_switch < self.min_dwell):
@@ -614,13 +611,47 @@ class _Member:
             else:
                 self.rapid, self.last_switch = 0, t
 
+    def _names(self, slot, before, after):
+        """(component, mode before, mode after) of a switch of guard ``slot`` between modes ``before`` and
+        ``after`` (keys), kept for the run's later switches."""
+        logged = self.names.get((slot, before, after))
+        if logged is None:
+            j = self.system.guard_owner(slot)[0]
+            comp = self.system.switching.components[j]
+            logged = self.names[slot, before, after] = (comp.name, comp.modes[before[j]], comp.modes[after[j]])
+        return logged
+
+    def _log_whole(self, instants):
+        """:meth:`_log` of the instants before the first that reaches a limit on chattering (past max_events,
+        or within min_dwell of the one before), whole: their switches logged as arrays, the count of rapid
+        switches restarted at the last; the instants from that one on, for :meth:`_log` one by one."""
+        if not len(instants):
+            return ()
+        first, times = instants.first, instants.t[instants.first]
+        counts = len(self.events) + np.cumsum(instants.sizes())
+        gaps = np.diff(times, prepend=-np.inf if self.last_switch is None else self.last_switch)
+        limited = np.flatnonzero((counts > self.max_events) | (gaps < self.min_dwell))
+        k = int(limited[0]) if len(limited) else len(first)
+        if k:
+            end = int(first[k]) if k < len(first) else len(instants.t)
+            n_keys = len(instants.keys)
+            code = (instants.slot[:end] * n_keys + instants.before[:end]) * n_keys + instants.after[:end]
+            unique, which = np.unique(code, return_inverse=True)
+            keys = instants.keys
+            names = [self._names(slot, keys[b], keys[a]) for slot, b, a in
+                     zip((unique // n_keys // n_keys).tolist(), (unique // n_keys % n_keys).tolist(),
+                         (unique % n_keys).tolist())]
+            self.events.add_many(instants.t[:end], names, which)
+            self.rapid, self.last_switch = 0, float(times[k - 1])
+        return instants[k:] if k < len(first) else ()
+
     def _kept(self, seg, t_seg, y_seg):
         """The samples of a segment that ``record`` keeps (see :func:`simulate`);
         a summary's peaks taken from all of them first."""
         if self.record == "outputs":
             keep = np.isin(t_seg, self.t_out)
         elif self.record == "events":
-            times = [t_s for instant in seg.instants for t_s, *_ in instant]
+            times = list(seg.instants.t) if isinstance(seg.instants, Instants) else []  # the exact propagator's
             if seg.slots is not None and len(seg.t) > 1:
                 times.append(seg.t[-1])
             keep = np.isin(t_seg, times)

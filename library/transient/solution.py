@@ -73,6 +73,13 @@ class EventLog(Sequence):
         else:
             self._codes.extend((self._code(component), self._code(before), self._code(after)))
 
+    def add_many(self, times, names, which):
+        """Append ``len(times)`` switches at once: switch i at ``times[i]`` of ``names[which[i]]``, a
+        ``(component, before, after)`` (a run's switches made in a compiled loop, logged without a call each)."""
+        codes = np.array([[self._code(c), self._code(b), self._code(a)] for c, b, a in names], dtype=np.intc)
+        self._t.frombytes(np.ascontiguousarray(times, dtype=float).tobytes())
+        self._codes.frombytes(codes.reshape(-1, 3)[np.asarray(which)].tobytes())
+
     def extend(self, events):
         for e in events:
             self.append(e)

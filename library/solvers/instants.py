@@ -1,0 +1,76 @@
+"""The switching instants a back end made on its way, held as arrays.
+
+The exact propagator makes most of a run's switches inside its compiled loop
+(a freeplay history of the stabilator some 190 in 2 s, the seed's Fig. 2 435
+in 600 s). As Python objects, a tuple a switch and a list an instant, a batch
+of 64 such histories made 24 000 containers that lived until the loop logged
+them, long enough for the garbage collector to promote them: a full
+collection of the process's objects (85 ms with sympy and numba loaded) came
+every other batch, 0.65 ms a history on average, and the tuples and their
+logging one by one 0.3 ms more. :class:`Instants` keeps the kernel's arrays;
+the loop logs them whole (:meth:`aeroelastic.transient.solution.EventLog.add_many`),
+and the tuples are made only for a caller that reads them.
+"""
+
+from collections.abc import Sequence
+
+import numpy as np
+
+
+class Instants(Sequence):
+    """A sequence of switching instants, each a list of ``(t, slot,
+    key_before, key_after)`` in the order applied (made on first reading).
+
+    Attributes
+    ----------
+    t : (k,) float array
+        Each switch's time (time unit).
+    slot, before, after : (k,) int arrays
+        Its guard slot, and the modes before and after it as indices into ``keys``.
+    first : (m,) int array
+        Index of each instant's first switch (ascending, ``first[0] == 0``).
+    keys : list of tuple
+        The modes by index (a :class:`~aeroelastic.solvers.propagate.ModeTable`'s, which only grows).
+    """
+
+    def __init__(self, t, slot, before, after, first, keys):
+        self.t, self.slot, self.before, self.after, self.first, self.keys = t, slot, before, after, first, keys
+        self._made = None
+
+    @classmethod
+    def join(cls, chunks, keys):
+        """One member's instants from the events of its calls into the kernel, each ``(t, slot, before,
+        after, group)`` arrays: an instant is a run of equal ``group`` (the kernel's count of instants)
+        within a call."""
+        chunks = [c for c in chunks if len(c[0])]
+        if not chunks:
+            empty = np.empty(0, dtype=np.int64)
+            return cls(np.empty(0), empty, empty, empty, empty, keys)
+        firsts, offset = [], 0
+        for chunk in chunks:
+            group = chunk[4]
+            firsts.append(np.flatnonzero(np.concatenate(([True], group[1:] != group[:-1]))) + offset)
+            offset += len(group)
+        t, slot, before, after = (np.concatenate([c[i] for c in chunks]) for i in range(4))
+        return cls(t, slot, before, after, np.concatenate(firsts), keys)
+
+    def sizes(self):
+        """The number of switches of each instant, an int array."""
+        return np.diff(np.append(self.first, len(self.t)))
+
+    def _lists(self):
+        if self._made is None:
+            keys, bounds = self.keys, np.append(self.first, len(self.t)).tolist()
+            rows = list(zip(self.t.tolist(), self.slot.tolist(), self.before.tolist(), self.after.tolist()))
+            self._made = [[(t, slot, keys[b], keys[a]) for t, slot, b, a in rows[i:j]]
+                          for i, j in zip(bounds[:-1], bounds[1:])]
+        return self._made
+
+    def __len__(self):
+        return len(self.first)
+
+    def __getitem__(self, i):
+        return self._lists()[i]
+
+    def __repr__(self):
+        return f"Instants({len(self)} instants, {len(self.t)} switches)"
