@@ -19,7 +19,7 @@ import numpy as np
 
 class Instants(Sequence):
     """A sequence of switching instants, each a list of ``(t, slot,
-    key_before, key_after)`` in the order applied (made on first reading).
+    key_before, key_after)`` in the order applied (made when read).
 
     Attributes
     ----------
@@ -35,7 +35,6 @@ class Instants(Sequence):
 
     def __init__(self, t, slot, before, after, first, keys):
         self.t, self.slot, self.before, self.after, self.first, self.keys = t, slot, before, after, first, keys
-        self._made = None
 
     @classmethod
     def join(cls, chunks, keys):
@@ -58,19 +57,18 @@ class Instants(Sequence):
         """The number of switches of each instant, an int array."""
         return np.diff(np.append(self.first, len(self.t)))
 
-    def _lists(self):
-        if self._made is None:
-            keys, bounds = self.keys, np.append(self.first, len(self.t)).tolist()
-            rows = list(zip(self.t.tolist(), self.slot.tolist(), self.before.tolist(), self.after.tolist()))
-            self._made = [[(t, slot, keys[b], keys[a]) for t, slot, b, a in rows[i:j]]
-                          for i, j in zip(bounds[:-1], bounds[1:])]
-        return self._made
-
     def __len__(self):
         return len(self.first)
 
     def __getitem__(self, i):
-        return self._lists()[i]
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(len(self)))]
+        i = range(len(self))[i]
+        lo, hi = int(self.first[i]), int(self.first[i + 1]) if i + 1 < len(self) else len(self.t)
+        keys = self.keys
+        return [(t, slot, keys[b], keys[a]) for t, slot, b, a in
+                zip(self.t[lo:hi].tolist(), self.slot[lo:hi].tolist(), self.before[lo:hi].tolist(),
+                    self.after[lo:hi].tolist())]
 
     def __repr__(self):
         return f"Instants({len(self)} instants, {len(self.t)} switches)"

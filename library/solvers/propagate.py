@@ -1778,7 +1778,7 @@ class Propagator:
         i_out = np.array([np.searchsorted(x, t0, side="right") for x, t0 in zip(t_outs, t)], dtype=np.int64)
         ts = [[np.array([s[0]])] for s in starts]
         ys = [[Y[b][None, :].copy()] for b in range(B)]
-        events = [[] for _ in range(B)]
+        chunks = [[] for _ in range(B)]  # each member's events, a call's arrays each
         budget = [np.inf if len(s) < 6 or s[5] is None else s[5] for s in starts]
         made = np.zeros(B, dtype=np.int64)
         cap_ev = 256
@@ -1799,15 +1799,19 @@ class Propagator:
                  (tab.HalfT, tab.half_gam, tab.KH), tab.basis())
             again, grow = [], False
             for b in active:
-                ts[b].append(out_t[b, :n_out[b]].copy())
-                ys[b].append(tab.physical(out_y[b, :n_out[b]], out_m[b, :n_out[b]]))
-                if n_ev[b]:  # as arrays: a tuple a switch kept the garbage collector busy (Instants)
-                    events[b].append([e[b, :n_ev[b]].copy() for e in ev])
                 made[b] += n_ev[b]
                 if code[b] in (OUT_FULL, EVENTS_FULL) and made[b] > budget[b]:
                     # past the caller's limit on switches (at most cap_ev more than it): stopped where it is, for
                     # the caller to count the instants and raise at the one that passed it
                     code[b] = DONE
+                # the buffers' rows of a member that goes on are copied (the next call writes over them); of one
+                # that ends, read where they are by its Run's concatenation, their one copy (the states: made
+                # physical, a copy, by the table)
+                take = np.copy if code[b] in (OUT_FULL, EVENTS_FULL) else np.asarray
+                ts[b].append(take(out_t[b, :n_out[b]]))
+                ys[b].append(tab.physical(out_y[b, :n_out[b]], out_m[b, :n_out[b]]))
+                if n_ev[b]:  # as arrays: a tuple a switch kept the garbage collector busy (Instants)
+                    chunks[b].append([take(e[b, :n_ev[b]]) for e in ev])
                 if code[b] in (OUT_FULL, EVENTS_FULL):
                     grow |= code[b] == OUT_FULL and n_out[b] < capacity // 2  # many requested times in a step
                     again.append(b)
@@ -1821,7 +1825,7 @@ class Propagator:
                     if keep_from is not None and ts[b][-1][-1:].tolist() != [t[b]]:  # a switch before keep_from
                         ts[b].append(t[b:b + 1].copy())
                         ys[b].append(Y[b][None, :].copy())
-                    results[b] = Run(np.concatenate(ts[b]), np.vstack(ys[b]), Instants.join(events[b], tab.keys),
+                    results[b] = Run(np.concatenate(ts[b]), np.vstack(ys[b]), Instants.join(chunks[b], tab.keys),
                                      tab.keys[M[b]],
                                      _OUTCOMES[int(code[b])], slots, *self._peaks(peak[b], keep_from))
             if grow:

@@ -48,9 +48,9 @@ class Segment:
         then the limits' functions), or None when the segment reached ``t_stop``.
     nfev : int
         Right-hand-side evaluations spent.
-    instants : sequence
+    instants : Instants or ()
         Switches the back end made itself on the way (the exact propagator's
-        tabulated transitions, as :class:`~aeroelastic.solvers.instants.Instants`):
+        tabulated transitions, :class:`~aeroelastic.solvers.instants.Instants`):
         per switching instant a list of ``(t, slot, key_before, key_after)`` in
         the order applied, for the loop to log and to count against its
         chattering limits; empty for the integrators.

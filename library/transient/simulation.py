@@ -22,7 +22,6 @@ from ..solvers.cvode import CvodeBackend
 from ..solvers.cost import cheaper
 from ..solvers.exact import ExactBackend, stepwise_linear
 from ..solvers.guards import bouncing, chatter_tolerances, violated
-from ..solvers.instants import Instants
 from ..solvers.ida import IdaBackend
 from ..solvers.scipy_ivp import ScipyBackend
 from ..solvers.threads import small_blas
@@ -594,22 +593,41 @@ class _Member:
         self.switched(t)
 
     def _log(self, instants):
-        """Log the switches a back end resolved on its way, instant by instant, each instant followed by the
-        limits on chattering (:meth:`switched`, called where one may be reached: past max_events, or an
-        instant within min_dwell of the last; at any other the count of rapid switches restarts, below
-        max_rapid_events, which is at least 1)."""
-        if isinstance(instants, Instants):
-            instants = self._log_whole(instants)
-        add, count = self.events.add, len(self.events)
-        for instant in instants:
-            for t_s, slot, before, after in instant:
-                add(t_s, *self._names(slot, before, after))
-            count += len(instant)
-            t = instant[0][0]
-            if count > self.max_events or (self.last_switch is not None and t - self.last_switch < self.min_dwell):
-                self.switched(t)
-            else:
-                self.rapid, self.last_switch = 0, t
+        """Log the switches a back end resolved on its way (an :class:`~aeroelastic.solvers.instants.Instants`)
+        under the limits on chattering (:meth:`switched`'s after each instant): their counts of switches and
+        of successive rapid instants (each less than min_dwell after the one before) made for all instants at
+        once, the switches logged whole up to the first instant past a limit, where :meth:`switched` raises
+        (Fig. 2's last hundred instants come in pairs 6e-7 s apart, within its min_dwell)."""
+        n = len(instants)
+        if not n:
+            return
+        times = instants.t[instants.first]
+        counts = len(self.events) + np.cumsum(instants.sizes())
+        rapid_gap = np.diff(times, prepend=-np.inf if self.last_switch is None else self.last_switch) < self.min_dwell
+        i = np.arange(n)
+        reset = np.maximum.accumulate(np.where(rapid_gap, -1, i))  # the last instant that was not rapid
+        rapid = np.where(reset >= 0, i - reset, self.rapid + i + 1)
+        past = np.flatnonzero((counts > self.max_events) | (rapid >= self.max_rapid_events))
+        k = int(past[0]) if len(past) else n - 1  # the last instant logged
+        self._add(instants, 0, int(instants.first[k + 1]) if k + 1 < n else len(instants.t))
+        if k:
+            self.rapid, self.last_switch = int(rapid[k - 1]), float(times[k - 1])
+        if len(past):
+            self.switched(float(times[k]))  # raises: past max_events, or the max_rapid_events-th rapid instant
+        else:
+            self.rapid, self.last_switch = int(rapid[k]), float(times[k])
+
+    def _add(self, instants, lo, hi):
+        """Log the switches lo:hi of ``instants``, their names looked up once for each (slot, modes)."""
+        if hi <= lo:
+            return
+        keys, n_keys = instants.keys, len(instants.keys)
+        code = (instants.slot[lo:hi] * n_keys + instants.before[lo:hi]) * n_keys + instants.after[lo:hi]
+        unique, which = np.unique(code, return_inverse=True)
+        names = [self._names(slot, keys[b], keys[a]) for slot, b, a in
+                 zip((unique // n_keys // n_keys).tolist(), (unique // n_keys % n_keys).tolist(),
+                     (unique % n_keys).tolist())]
+        self.events.add_many(instants.t[lo:hi], names, which)
 
     def _names(self, slot, before, after):
         """(component, mode before, mode after) of a switch of guard ``slot`` between modes ``before`` and
@@ -621,37 +639,13 @@ class _Member:
             logged = self.names[slot, before, after] = (comp.name, comp.modes[before[j]], comp.modes[after[j]])
         return logged
 
-    def _log_whole(self, instants):
-        """:meth:`_log` of the instants before the first that reaches a limit on chattering (past max_events,
-        or within min_dwell of the one before), whole: their switches logged as arrays, the count of rapid
-        switches restarted at the last; the instants from that one on, for :meth:`_log` one by one."""
-        if not len(instants):
-            return ()
-        first, times = instants.first, instants.t[instants.first]
-        counts = len(self.events) + np.cumsum(instants.sizes())
-        gaps = np.diff(times, prepend=-np.inf if self.last_switch is None else self.last_switch)
-        limited = np.flatnonzero((counts > self.max_events) | (gaps < self.min_dwell))
-        k = int(limited[0]) if len(limited) else len(first)
-        if k:
-            end = int(first[k]) if k < len(first) else len(instants.t)
-            n_keys = len(instants.keys)
-            code = (instants.slot[:end] * n_keys + instants.before[:end]) * n_keys + instants.after[:end]
-            unique, which = np.unique(code, return_inverse=True)
-            keys = instants.keys
-            names = [self._names(slot, keys[b], keys[a]) for slot, b, a in
-                     zip((unique // n_keys // n_keys).tolist(), (unique // n_keys % n_keys).tolist(),
-                         (unique % n_keys).tolist())]
-            self.events.add_many(instants.t[:end], names, which)
-            self.rapid, self.last_switch = 0, float(times[k - 1])
-        return instants[k:] if k < len(first) else ()
-
     def _kept(self, seg, t_seg, y_seg):
         """The samples of a segment that ``record`` keeps (see :func:`simulate`);
         a summary's peaks taken from all of them first."""
         if self.record == "outputs":
             keep = np.isin(t_seg, self.t_out)
         elif self.record == "events":
-            times = list(seg.instants.t) if isinstance(seg.instants, Instants) else []  # the exact propagator's
+            times = list(seg.instants.t) if len(seg.instants) else []
             if seg.slots is not None and len(seg.t) > 1:
                 times.append(seg.t[-1])
             keep = np.isin(t_seg, times)
