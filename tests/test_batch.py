@@ -78,6 +78,24 @@ def test_members_past_the_kernels_buffers_log_what_their_runs_alone_log(bridge):
         [(e.component, e.before, e.after) for e in one[0].events]
 
 
+@pytest.mark.parametrize("limit", [dict(max_events=300), dict(min_dwell=1e-3, max_rapid_events=1)])
+def test_a_run_alone_stops_on_its_chattering_limits_where_a_batch_member_does(bridge, limit):
+    # Fig. 2 stopped by a limit inside its compiled segment: past 300 switches (t = 423.4 s), or at its first
+    # instant within 1e-3 s of the one before (its last hundred instants come in pairs 6e-7 s apart). A run
+    # alone returns from the loop at every eighth of its record, a batch member at every 256 rows, so each
+    # member's limits are counted over other pieces of its instants: both raise at the same switch, with
+    # the same partial record (switch times to the batch tests' 1e-10 s)
+    case, system = bridge
+    system = system.at(speed=175.0)
+    with pytest.raises(ChatteringError) as alone:
+        simulate(system, 600.0, case.initial, **limit)
+    member = simulate_batch(system, 600.0, [case.initial] * 2, errors="return", **limit)[0]
+    assert isinstance(member, ChatteringError) and str(member).split(" by t = ")[0] == \
+        str(alone.value).split(" by t = ")[0]
+    assert member.t == pytest.approx(alone.value.t, abs=1e-10)
+    same_runs([alone.value.partial], [member.partial])
+
+
 @pytest.mark.parametrize("numba", PATHS)
 def test_freeplay_oscillator_batch_against_the_closed_form(numba, monkeypatch):
     # mass 2 kg, stop 800 N/m (w = 20 rad/s), band +-0.01 m, released at rest at d + X: edges at pi/(2w),
