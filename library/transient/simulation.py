@@ -168,8 +168,15 @@ def solver_choice(system, method=None, linear_solver=None, *, span=None, record=
     if span is None or not use_numba():
         return "exact", "exact: the model is stepwise linear" + ("" if span is None else
                                                                  " (CVODE's compiled callbacks need numba)")
-    return cheaper(system, span, record=record, rtol=rtol, members=members, tables_kept=tables_kept(system),
-                   max_step=max_step)
+    options = (span, record, rtol, members, tables_kept(system), max_step)
+    choices = _CHOICES.setdefault(system, {})
+    if options not in choices:  # the cost model's figures and words: 60 us of Fig. 2's 4 ms run, made once
+        choices[options] = cheaper(system, span, record=record, rtol=rtol, members=members,
+                                   tables_kept=options[4], max_step=max_step)
+    return choices[options]
+
+
+_CHOICES = weakref.WeakKeyDictionary()  # system -> {(span, record, rtol, members, tables kept, max_step): choice}
 
 
 @checked
@@ -659,7 +666,10 @@ class _Member:
                     np.maximum(self.span[1], seg.span[1], out=self.span[1])
             elif len(y_seg):
                 np.maximum(self.peak, np.abs(y_seg).max(axis=0), out=self.peak)
-            keep = t_seg >= self.t_read  # the second half: what the verdict reads
+            # the second half, what the verdict reads: the times ascend, so a slice (not a copy, 0.7 MB of a
+            # 48-state history's)
+            first = int(np.searchsorted(t_seg, self.t_read, side="left"))
+            return t_seg[first:], y_seg[first:]
         return t_seg[keep], y_seg[keep]
 
     def failed(self, exc):
@@ -708,10 +718,14 @@ def _summary(sol, peak, span, system, limits, confirm, t_read):
         settled = Solution(sol.t[kept:], sol.y[kept:], sol.state_names, events=sol.events, status=sol.status,
                            message=sol.message, solver=sol.solver, info=sol.info, quantities=sol.quantities)
         t_settled = settled.t[0]
-    index = [sol.state_names.index(name) for name in system.coordinates]
-    scale = {name: peak[i] for name, i in zip(system.coordinates, index)}
-    exact = {} if span is None or t_settled is None else {
-        name: (span[0, i], span[1, i]) for name, i in zip(system.coordinates, index) if np.isfinite(span[:, i]).all()}
+    coordinates = system.coordinates
+    index = [sol.state_names.index(name) for name in coordinates]
+    scale = dict(zip(coordinates, peak[index]))
+    exact = {}
+    if span is not None and t_settled is not None:
+        lo, hi = span[:, index]
+        exact = {name: (a, b) for name, a, b, finite in zip(coordinates, lo, hi, np.isfinite(lo) & np.isfinite(hi))
+                 if finite}
     try:
         verdict = classify(settled, spectra=False, t_transient=t_settled, scale=scale, span=exact)
     except AeroelasticError as exc:  # a record the reading refuses (too short): said, not hidden
@@ -731,13 +745,26 @@ def _summary(sol, peak, span, system, limits, confirm, t_read):
     return out
 
 
+_LABELS = weakref.WeakKeyDictionary()  # system -> what each of its Solutions carries of it, made once
+
+
+def _labels(system):
+    """The state names, their quantities, the coordinates and the bands of ``system`` (a compiled system
+    does not change), made once instead of for each Solution (a quantity a state: 48 calls a stabilator
+    history)."""
+    labels = _LABELS.get(system)
+    if labels is None:
+        labels = _LABELS[system] = (system.state_names, [system.quantity(i) for i in range(system.n_states)],
+                                    system.coordinates, system.bands())
+    return labels
+
+
 def _solution(system, ts, ys, events, status, message, backend, method, nfev, key, rtol, atol, exceeded, wall):
+    names, quantities, coordinates, bands = _labels(system)
     info = {"speed": system.condition.speed, "density": system.condition.density, "nfev": int(nfev),
             "final_mode": system.mode_names(key), "rtol": rtol, "atol": float(np.max(atol)),
-            "units": system.units, "coordinates": system.coordinates, "bands": system.bands(),
+            "units": system.units, "coordinates": list(coordinates), "bands": dict(bands),
             "title": system.name, "exceeded": exceeded}
-    qty = [system.quantity(i) for i in range(system.n_states)]
-    return Solution(np.concatenate(ts), np.vstack(ys), system.state_names, events=events, status=status,
+    return Solution(np.concatenate(ts), np.vstack(ys), names, events=events, status=status,
                     message=message, solver=backend.name + (f"/{getattr(backend, 'method', method)}" if method else ""),
-                    wall_s=wall, info=info,
-                    quantities=qty)
+                    wall_s=wall, info=info, quantities=quantities)
