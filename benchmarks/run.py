@@ -535,13 +535,11 @@ def bench_branch(repeat):
 def _exact_rows():
     """The exact propagator's rows (benchmarks/exact_rows.py), each group timed interleaved, the cost per
     step (benchmarks/cost_rows.py), the campaigns' (benchmarks/campaign_rows.py), float32 steps'
-    (benchmarks/float32_rows.py), the summaries' readings (benchmarks/reading_rows.py) and the modal basis's
-    (benchmarks/modal_rows.py)."""
+    (benchmarks/float32_rows.py) and the summaries' readings (benchmarks/reading_rows.py)."""
     from campaign_rows import GROUPS as CAMPAIGNS
     from cost_rows import GROUPS as COSTS
     from exact_rows import GROUPS
     from float32_rows import GROUPS as FLOAT32
-    from modal_rows import GROUPS as MODAL
     from reading_rows import GROUPS as READINGS
 
     BENCHMARKS.update(GROUPS)
@@ -549,7 +547,6 @@ def _exact_rows():
     BENCHMARKS.update(CAMPAIGNS)
     BENCHMARKS.update(FLOAT32)
     BENCHMARKS.update(READINGS)
-    BENCHMARKS.update(MODAL)
 
 
 _exact_rows()

@@ -79,8 +79,7 @@ def test_a_switch_state_from_the_halving_tables_is_the_trajectory_to_round_off(s
                 scipy.linalg.expm(np.abs(aug) * table.H[m] * 9 / 8) @ np.abs(np.append(y, 1.0)))[:n]
             for s in fractions:
                 out = np.zeros(n)
-                assert state_at(m, y, s, table.H[m], tab.PhiT, tab.gam, tab.AT, tab.c, halves, W, scratch, out,
-                                tab.basis())
+                assert state_at(m, y, s, table.H[m], tab.PhiT, tab.gam, tab.AT, tab.c, halves, W, scratch, out)
                 error = np.abs(out - trajectory(table, m, y, s)).astype(float)
                 assert np.all(error <= bound), (label, m, s)
                 if s == 0.0:  # the start itself, untouched

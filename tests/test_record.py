@@ -142,8 +142,7 @@ def test_a_batch_of_summaries_is_the_runs_one_by_one(stabilator):
     same_runs(one, many)  # the same tables; the batch's products sum in another order (tests/test_batch.py)
     for a, b in zip(one, many):
         peaks = np.array(list(a.info["peaks"].values()))
-        # NaN for the states a modal basis does not track (the lags), in both alike
-        np.testing.assert_allclose(list(b.info["peaks"].values()), peaks, rtol=0, atol=1e-12 * np.nanmax(peaks))
+        np.testing.assert_allclose(list(b.info["peaks"].values()), peaks, rtol=0, atol=1e-12 * peaks.max())
         va, vb = a.verdict, b.verdict
         assert (vb.kind, vb.reason, vb.period_multiplicity, vb.event_pattern) == \
             (va.kind, va.reason, va.period_multiplicity, va.event_pattern)

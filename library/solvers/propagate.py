@@ -54,25 +54,6 @@ extremum on its own Taylor series over the step (rows made as the guards',
 least and largest values from ``keep_from`` on (a Run's ``span``), exact,
 which its amplitude in a summary's verdict is read from.
 
-A mode of a system of at least :data:`MODAL_STATES` states is stepped in its
-real modal basis, for a summary's or an events record's sampling (a full
-record's every sample would cost a product with T), where it has a
-well-conditioned one
-(:mod:`~aeroelastic.solvers.modal_basis`: y = T z, A = T L T^-1 with L
-block-diagonal, 1 x 1 blocks and 2 x 2 ``[[s, w], [-w, s]]``, refused for a
-defective matrix or cond(T) above ``MODAL_CONDITION``): its tables hold Phi,
-Gamma c and the halvings exact from the eigenvalues as bands of three
-diagonals, A's band, T^-1 c, and the rows of the guards and the coordinates
-(R T, their affine column kept), so a step, a term of a series and a
-switch's state cost O(n) instead of n^2. A switch is resolved in physical
-coordinates on the physical copies of what :func:`_resolve` reads (the state
-made T z before, T_new^-1 y after it: :func:`_switch`); a run's state is
-physical on entry to the kernel and on its return, its output rows carry
-their mode (``out_m``) and are made physical in Python, one matrix product
-per mode (:meth:`ModeTable.physical`). A summary's peaks there are kept for
-the coordinates and their rates alone, read physical with the guards' rows
-(:meth:`ModeTable.screen_rows`); the other states' are NaN (not tracked).
-
 The same source runs compiled by numba or as plain Python over numpy arrays
 (``AEROELASTIC_NUMBA=0``, or numba missing): both do the same arithmetic up to
 the order of summation in the matrix-vector products.
@@ -88,7 +69,6 @@ from ..errors import ParameterError, SolverError
 from .content_cache import ContentCache, content_key
 from .instants import Instants
 from .kernels import use_numba
-from .modal_basis import band_dot, band_exponential, band_matrix, modal_basis
 
 #: Return codes of :func:`run`.
 DONE, SWITCH, EXCEEDED, OUT_FULL, EVENTS_FULL, NO_SERIES, REJOIN = range(7)
@@ -130,11 +110,6 @@ NEIGHBOURS_STATES = 16
 #: below, the whole step's series costs less than the tables' expm and squarings
 HALVINGS = 3
 HALVING_STATES = 16
-#: Smallest system whose modes are stepped in their modal basis by default (:class:`ModeTable`'s ``modal``, for a
-#: summary's or an events record's sampling): the stabilator's batch of 64 summaries 1.06 x faster at 48 states
-#: and 1.5 x at 144 (row modal-basis), single runs of the random wings of 18 to 48 states within 3 % either way,
-#: 12 states 5 % slower
-MODAL_STATES = 16
 
 
 def affine(M, x, b, out):
@@ -153,63 +128,6 @@ def affine_t(MT, x, b, out):
 def product_t(MT, x, out):
     """out = MT' x."""
     np.dot(MT.T, x, out=out)
-
-
-def band_t(B, x, out):
-    """out = M x for M block-diagonal, held as its band B (:mod:`~aeroelastic.solvers.modal_basis`)."""
-    np.multiply(B[0], x, out=out)
-    out[:-1] += B[1, :-1] * x[1:]
-    out[1:] += B[2, 1:] * x[:-1]
-
-
-def _band_loops(B, x, out):
-    n = x.shape[0]
-    for i in range(n):
-        acc = B[0, i] * x[i]
-        if i + 1 < n:
-            acc += B[1, i] * x[i + 1]
-        if i > 0:
-            acc += B[2, i] * x[i - 1]
-        out[i] = acc
-
-
-def advance(MT, B, modal, x, b, out):
-    """out = M x + b: by the band B of a mode stepped in its modal basis (``modal``), else by the dense MT (M'),
-    as the mode tables hold each."""
-    if modal:
-        band_t(B, x, out)
-        out += b
-    else:
-        affine_t(MT, x, b, out)
-
-
-def to_basis(MT, x, scratch):
-    """x = M x in place (M a mode's T or T^-1, stored transposed as MT), through ``scratch``."""
-    product_t(MT, x, scratch)
-    assign(x, scratch)
-
-
-def row_dot(r, x):
-    """r . x."""
-    return float(np.dot(r, x))
-
-
-def _row_dot_loops(r, x):
-    acc = 0.0
-    for i in range(x.shape[0]):
-        acc += r[i] * x[i]
-    return acc
-
-
-def unkept(peak, kept):
-    """peak[i] = NaN for the states i not ``kept`` (a mask)."""
-    peak[:kept.shape[0]][~kept] = np.nan
-
-
-def _unkept_loops(peak, kept):
-    for i in range(kept.shape[0]):
-        if not kept[i]:
-            peak[i] = np.nan
 
 
 def assign(out, x):
@@ -247,23 +165,19 @@ def _affine_loops(M, x, b, out):
         out[i] = acc
 
 
-def series(AT, c, y, h, W, scratch, band, modal):
+def series(AT, c, y, h, W, scratch):
     """Taylor coefficients W[k] of y(t0 + s h) about y = y(t0); their number,
-    or 0 when MAX_TERMS do not reach round-off. A mode stepped in its modal basis (``modal``) multiplies by
-    the band of A (``band``), O(n) a term."""
+    or 0 when MAX_TERMS do not reach round-off."""
     n = y.shape[0]
     W[0, :] = y
-    advance(AT, band, modal, y, c, scratch)
+    affine_t(AT, y, c, scratch)
     big = 0.0
     for i in range(n):
         W[1, i] = h * scratch[i]
         big = max(big, abs(y[i]), abs(W[1, i]))
     small = 0
     for k in range(2, MAX_TERMS):
-        if modal:
-            band_t(band, W[k - 1], scratch)
-        else:
-            product_t(AT, W[k - 1], scratch)
+        product_t(AT, W[k - 1], scratch)
         size = 0.0
         for i in range(n):
             W[k, i] = scratch[i] * (h / k)
@@ -410,7 +324,7 @@ def evaluate(W, K, s, out):
             acc = acc * s + W[k, i]
         out[i] = acc
 
-def state_at(m, y, s, h, PhiT, gam, AT, c, halves, W, scratch, out, basis):
+def state_at(m, y, s, h, PhiT, gam, AT, c, halves, W, scratch, out):
     """y(t0 + s h) over a step of mode m from y into ``out``, for 0 <= s <= 1; False when its series does not
     reach round-off within MAX_TERMS terms. With the mode's halving tables (``halves``, :meth:`ModeTable.
     _halvings`: Phi and Gamma c at h / 2, h / 4, ..., h / 2^HALVINGS) the state is carried to the nearest
@@ -418,12 +332,10 @@ def state_at(m, y, s, h, PhiT, gam, AT, c, halves, W, scratch, out, basis):
     the series over the rest, r h with |r| <= 2^-(HALVINGS + 1) (backwards when r < 0): 11 to 16 terms at the
     stabilator's 48 and 144 states instead of 19 to 34 over the whole step. Without them (KH[m] == 0, a small
     system, where the series costs less than the tables' making) the state's series over the step evaluated
-    at s. ``basis``: the modes' modal tables (:meth:`Propagator.run_batch`), whose bands a mode stepped in its
-    modal basis multiplies by."""
+    at s."""
     HalfT, half_gam, KH = halves
-    modal, PhiB, AB, HalfB = basis[0][m], basis[1], basis[2], basis[3]
     if KH[m] == 0:
-        K = series(AT[m], c[m], y, h, W, scratch, AB[m], modal)
+        K = series(AT[m], c[m], y, h, W, scratch)
         if K:
             evaluate(W, K, s, out)
         return K > 0
@@ -431,16 +343,16 @@ def state_at(m, y, s, h, PhiT, gam, AT, c, halves, W, scratch, out, basis):
     j = int(np.floor(s * N + 0.5))
     r = s - j / N  # exact: j / N is within a factor of 2 of s when j > 0 (Sterbenz)
     if j == N:
-        advance(PhiT[m], PhiB[m], modal, y, gam[m], out)
+        affine_t(PhiT[m], y, gam[m], out)
     else:
         out[:] = y
         for q in range(HalfT.shape[1]):
             if j & (N >> (q + 1)):
-                advance(HalfT[m, q], HalfB[m, q], modal, out, half_gam[m, q], scratch)
+                affine_t(HalfT[m, q], out, half_gam[m, q], scratch)
                 out[:] = scratch
     if r == 0.0:
         return True
-    K = series(AT[m], c[m], out, r * h, W, scratch, AB[m], modal)
+    K = series(AT[m], c[m], out, r * h, W, scratch)
     if K:
         evaluate(W, K, 1.0, out)
     return K > 0
@@ -481,43 +393,19 @@ def violated(m, y, AT, c, G, g0, GA, Gc, look, ng, r, g, d1, d2, out):
             count += 1
     return count
 
-def emit(out_t, out_y, out_m, n_out, t, y, m, peak, keep_from, basis, picked):
-    """Output row n_out = (t, y) in mode m's coordinates (out_m[n_out] = m) unless t < keep_from, the
-    magnitudes of y into ``peak[:n]`` when it has entries (else it is empty); the number of rows. In a mode
-    stepped in its modal basis (``basis``, :meth:`Propagator.run_batch`) only the states ``peaked`` (the
-    coordinates and their rates, :class:`ModeTable`) are made physical for their peaks (read from ``picked``
-    when it has them, :meth:`ModeTable.screen_rows`), the others' made NaN."""
+def emit(out_t, out_y, n_out, t, y, peak, keep_from):
+    """Output row n_out = (t, y) unless t < keep_from, the magnitudes of y into ``peak[:n]`` when it has
+    entries (else it is empty); the number of rows."""
     if peak.shape[0]:
-        if basis[0][m]:
-            Prow, kept = basis[6], basis[7]
-            for q in range(Prow.shape[1]):
-                v = abs(picked[q] if picked.shape[0] else row_dot(Prow[m, q], y))
-                if v > peak[kept[q]]:
-                    peak[kept[q]] = v
-            unkept(peak, basis[8])
-        else:
-            for i in range(y.shape[0]):
-                v = abs(y[i])
-                if v > peak[i]:  # a NaN (a modal mode's) stays
-                    peak[i] = v
+        for i in range(y.shape[0]):
+            peak[i] = max(peak[i], abs(y[i]))
     if t < keep_from:
         return n_out
     out_t[n_out] = t
-    out_m[n_out] = m
     assign(out_y[n_out], y)
     return n_out + 1
 
-
-def _picked(basis, m, q, y, i, picked):
-    """State i of y in mode m, row q of its table's ``Prow`` (physical from the modal basis) there, or picked[q]
-    where made already (:meth:`ModeTable.screen_rows`)."""
-    if not basis[0][m]:
-        return y[i]
-    if picked.shape[0]:
-        return picked[q]
-    return row_dot(basis[6][m, q], y)
-
-def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, keep_from, basis, p0, p1):
+def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, keep_from):
     """The turning points of the coordinates pidx[:, 0] over a step of mode m from y0 at t to y1 (a fraction
     frac of its step h) into ``peak`` (when it has its three entries a state, :func:`emit`'s): where a
     coordinate's rate, the state pidx[:, 1], changes sign, its extremum on the exact trajectory, a root of the
@@ -530,9 +418,7 @@ def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, ke
     extremum of the cubic through the two samples' values and rates (Hermite's) is within M w^4 / 384 of
     the trajectory's over the step (w = frac, M the bound TB[m] of the coordinate's fourth derivative in s
     over the step, from the state's size as the guards' screening bounds theirs), that margin at most half
-    the peak and QUARTER of the window's range. In a mode stepped in its modal basis (``basis``) the
-    coordinates and rates are made physical from y0 and y1 by their rows of T (:func:`_picked`), or read from
-    p0 and p1 where made already (empty where not)."""
+    the peak and QUARTER of the window's range."""
     if peak.shape[0] == 0:
         return
     n = y0.shape[0]
@@ -545,27 +431,22 @@ def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, ke
         return
     s0 = max((keep_from - t) / h, 0.0)  # where the window starts, as a fraction of the step
     size = -1.0
-    npair = pidx.shape[0]
-    for q in range(npair):
+    for q in range(pidx.shape[0]):
         i, r = pidx[q, 0], pidx[q, 1]
         made = window and 0.0 < s0
         if made:
             guard_series(Tp, m, q, K, y0, a)  # the coordinate's Taylor coefficients, as a guard's from its rows
             _extend(peak, i, poly(a, K, 0, s0)[0])
-        r0, r1 = _picked(basis, m, npair + q, y0, r, p0), _picked(basis, m, npair + q, y1, r, p1)
-        c0, c1 = 0.0, 0.0
-        if window or (r0 > 0.0 and r1 <= 0.0) or (r0 < 0.0 and r1 >= 0.0):
-            c0, c1 = _picked(basis, m, q, y0, i, p0), _picked(basis, m, q, y1, i, p1)
         if window:
-            _extend(peak, i, c1)
-        if not ((r0 > 0.0 and r1 <= 0.0) or (r0 < 0.0 and r1 >= 0.0)):
+            _extend(peak, i, y1[i])
+        if not ((y0[r] > 0.0 and y1[r] <= 0.0) or (y0[r] < 0.0 and y1[r] >= 0.0)):
             continue
         w = frac * h
-        top = r0 > 0.0  # a maximum: the cubic's largest value
+        top = y0[r] > 0.0  # a maximum: the cubic's largest value
         if top:
-            guess = -hermite(-c0, -c1, -w * r0, -w * r1)[0]
+            guess = -hermite(-y0[i], -y1[i], -w * y0[r], -w * y1[r])[0]
         else:
-            guess = hermite(c0, c1, w * r0, w * r1)[0]
+            guess = hermite(y0[i], y1[i], w * y0[r], w * y1[r])[0]
         if size < 0.0:
             size = 0.0
             for k in range(n):
@@ -693,8 +574,7 @@ def _first_crossing(m, y, g, gn, on, watch, n_watch, frac, KT, Tg, Gm, g0m, W, K
     return s_first
 
 
-def _requested_outputs(t, t_next, h, t_out, i_out, m, AT, c, y, W, K, scratch, out_t, out_y, out_m, n_out, peak,
-                       keep_from, basis):
+def _requested_outputs(t, t_next, h, t_out, i_out, ATm, cm, y, W, K, scratch, out_t, out_y, n_out, peak, keep_from):
     """The requested output times t_out[i_out:] before t_next (the step's end or its switch) output from the
     step's series from (t, y) (made here if K is 0). Returns (code, i_out, n_out, K): code OUT_FULL or
     NO_SERIES for :func:`run` to hand back, else -1."""
@@ -703,12 +583,11 @@ def _requested_outputs(t, t_next, h, t_out, i_out, m, AT, c, y, W, K, scratch, o
             if n_out >= out_t.shape[0]:
                 return OUT_FULL, i_out, n_out, K
             if K == 0:
-                K = series(AT[m], c[m], y, h, W, scratch, basis[2][m], basis[0][m])
+                K = series(ATm, cm, y, h, W, scratch)
                 if K == 0:
                     return NO_SERIES, i_out, n_out, K
             evaluate(W, K, (t_out[i_out] - t) / h, scratch)
-            n_out = emit(out_t, out_y, out_m, n_out, t_out[i_out], scratch, m, peak, keep_from, basis,
-                         basis[13])
+            n_out = emit(out_t, out_y, n_out, t_out[i_out], scratch, peak, keep_from)
         i_out += 1
     return -1, i_out, n_out, K
 
@@ -769,55 +648,6 @@ def _resolve(t, m, y, fallen, n_fallen, crossed, trans, settleT, has_settle, AT,
     return -1, mode, n_ev
 
 
-def _step(m, y, last, frac, h, PhiT, gam, AT, c, W, scratch, y_new, Gm, g0m, GAm, Gcm, gn, dgn, basis):
-    """The state y_new at the end of a step of mode m from y (a fraction ``frac`` of it when ``last``, from the
-    step's series, whose number of terms it returns, -1 when they do not reach round-off; else by Phi: 0) and the
-    guards' values gn and rates dgn there."""
-    K = 0
-    modal = basis[0][m]
-    if last:
-        K = series(AT[m], c[m], y, h, W, scratch, basis[2][m], modal)
-        if K == 0:
-            return -1
-        evaluate(W, K, frac, y_new)
-    else:
-        advance(PhiT[m], basis[1][m], modal, y, gam[m], y_new)
-    affine(Gm, y_new, g0m, gn)
-    affine(GAm, y_new, Gcm, dgn)
-    return K
-
-
-def _pick(basis, m, y, out, peak):
-    """The states ``peaked`` of y in mode m made physical into ``out`` (returned) by their rows of T when m is
-    stepped in its modal basis and ``peak`` is kept; else the empty array (basis[13]): there they are read
-    from y itself, or not at all."""
-    if not (basis[0][m] and peak.shape[0]):
-        return basis[13]
-    Prow = basis[6]
-    for q in range(Prow.shape[1]):
-        out[q] = row_dot(Prow[m, q], y)
-    return out
-
-
-def _switch(t, m, y, y_sw, fallen, n_fallen, crossed, trans, settleT, has_settle, g0, Gc, look, ng, chatter, work, ev_t,
-            ev_slot, ev_from, ev_to, ev_group, n_ev, group, basis):
-    """:func:`_resolve` of the switch at (t, y_sw), y_sw in mode m's coordinates: made physical (T y_sw in a modal
-    basis) into y_sw and y and resolved on the physical copies of the modes' rows (``basis``, :meth:`ModeTable.
-    basis`); then, resolved, both in the new mode's coordinates. Returns :func:`_resolve`'s."""
-    scratch = work[2, :y.shape[0]]
-    if basis[0][m]:
-        to_basis(basis[4][m], y_sw, scratch)
-    y[:] = y_sw
-    code, mode, n_next = _resolve(t, m, y_sw, fallen, n_fallen, crossed, trans, settleT, has_settle, basis[9], basis[10],
-                                  basis[11], g0, basis[12], Gc, look, ng, chatter, work, ev_t, ev_slot, ev_from, ev_to,
-                                  ev_group, n_ev, group)
-    if code < 0:
-        if basis[0][mode]:
-            to_basis(basis[5][mode], y_sw, scratch)
-        y[:] = y_sw
-    return code, mode, n_next
-
-
 def _bounces_below_tolerance(y, g, rate, second, chatter, ng):
     """Whether a guard with a chatter tolerance (chatter[j] > 0) leaves its surface at y by a bounce that rises
     no higher than its tolerance: on the surface (value g), rising (rate) and turning back (second rate), its
@@ -835,8 +665,8 @@ def _bounces_below_tolerance(y, g, rate, second, chatter, ng):
 
 
 def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle,
-        trans, look, ng, chatter, out_t, out_y, out_m, ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work,
-        fresh, rejoin, Tp, KP, TB, pidx, peak, keep_from, halves, basis):
+        trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work, fresh, rejoin,
+        Tp, KP, TB, pidx, peak, keep_from, halves):
     """Step from (t, y) in mode m to t_end. y is updated in place; returns
     (code, t, m, i_out, n_out, n_ev, n_fallen).
 
@@ -861,9 +691,6 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
     n entries (:func:`emit`), and the coordinates' turning points between
     samples (:func:`turning_peaks`). ``halves``: the modes' halving tables, by
     which a switch's state is made (:func:`state_at`).
-    ``basis``: the modal tables (:meth:`ModeTable.basis`). y and the outputs
-    (out_m a row's mode) are in their mode's coordinates (z = T^-1 y in a
-    modal basis), but y on SWITCH and EXCEEDED: physical (:func:`_switch`).
     """
     n = y.shape[0]
     nslot = G.shape[1]
@@ -878,8 +705,6 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
     on = np.zeros(nslot, dtype=np.bool_)
     watch = np.zeros(nslot, dtype=np.int64)
     crossed = np.zeros(nslot, dtype=np.int64)
-    pk = np.empty((2, basis[6].shape[1]))  # the states peaked at the step's start and end, in a modal basis
-    p0 = _pick(basis, m, y, pk[0], peak)
     _guards_at_start(G[m], g0[m], GA[m], Gc[m], y, g, dg, on, fresh)
     while True:
         if t >= t_end:
@@ -888,10 +713,16 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
         h = H[m]
         last = t + h >= t_end
         frac = (t_end - t) / h if last else 1.0
-        modal, AB = basis[0][m], basis[2][m]
-        K = _step(m, y, last, frac, h, PhiT, gam, AT, c, W, scratch, y_new, Gm, g0m, GAm, Gcm, gn, dgn, basis)
-        if K < 0:
-            return NO_SERIES, t, m, i_out, n_out, n_ev, 0
+        K = 0
+        if last:
+            K = series(AT[m], c[m], y, h, W, scratch)
+            if K == 0:
+                return NO_SERIES, t, m, i_out, n_out, n_ev, 0
+            evaluate(W, K, frac, y_new)
+        else:
+            affine_t(PhiT[m], y, gam[m], y_new)
+        affine(Gm, y_new, g0m, gn)
+        affine(GAm, y_new, Gcm, dgn)
         # which guards can fall within the step: a sign change; or samples both positive (or a guard that
         # started on its surface, as p(s) / s), whose Hermite cubic over the step, widened by a bound of its
         # fourth derivative over the step (ModeTable._guard_series), reaches -tol. The bound is first the
@@ -900,30 +731,28 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
         s_first = 2.0
         if n_watch:
             if int(KT[m]) <= 0 and K == 0:  # no series of the guards' own: the state's
-                K = series(AT[m], c[m], y, h, W, scratch, AB, modal)
+                K = series(AT[m], c[m], y, h, W, scratch)
                 if K == 0:
                     return NO_SERIES, t, m, i_out, n_out, n_ev, 0
             s_first = _first_crossing(m, y, g, gn, on, watch, n_watch, frac, KT, Tg, Gm, g0m, W, K, a, stack, root)
         t_next = t + frac * h if s_first > 1.0 else t + s_first * h
         if not every and i_out < t_out.shape[0] and t_out[i_out] < t_next:
-            code, i_out, n_out, K = _requested_outputs(t, t_next, h, t_out, i_out, m, AT, c, y, W, K, scratch,
-                                                       out_t, out_y, out_m, n_out, peak, keep_from, basis)
+            code, i_out, n_out, K = _requested_outputs(t, t_next, h, t_out, i_out, AT[m], c[m], y, W, K, scratch,
+                                                       out_t, out_y, n_out, peak, keep_from)
             if code >= 0:
                 return code, t, m, i_out, n_out, n_ev, 0
         if n_out + 1 >= cap_out:
             return OUT_FULL, t, m, i_out, n_out, n_ev, 0
         if s_first > 1.0:
-            p1 = _pick(basis, m, y_new, pk[1], peak)
             if peak.shape[0]:  # a call passes 11 arrays: 70 ns, a fifth of a plain step at 6 states
-                turning_peaks(Tp, KP, TB, inv_d, pidx, m, y, y_new, frac, h, peak, a, a2, t, keep_from, basis, p0, p1)
+                turning_peaks(Tp, KP, TB, inv_d, pidx, m, y, y_new, frac, h, peak, a, a2, t, keep_from)
             t = t_next
             assign(y, y_new)
-            assign(p0, p1)
             assign(g, gn)
             assign(dg, dgn)
             on[:] = False
             if every or last or (i_out < t_out.shape[0] and t_out[i_out] == t):
-                n_out = emit(out_t, out_y, out_m, n_out, t, y, m, peak, -np.inf if last else keep_from, basis, p0)
+                n_out = emit(out_t, out_y, n_out, t, y, peak, -np.inf if last else keep_from)
                 if not every and i_out < t_out.shape[0] and t_out[i_out] == t:
                     i_out += 1
             if last:
@@ -934,20 +763,21 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
         # a switch at t_next: its state from the step's series when made already, else from the halving tables
         if K:
             evaluate(W, K, s_first, y_sw)
-        elif not state_at(m, y, s_first, h, PhiT, gam, AT, c, halves, W, scratch, y_sw, basis):
+        elif not state_at(m, y, s_first, h, PhiT, gam, AT, c, halves, W, scratch, y_sw):
             return NO_SERIES, t, m, i_out, n_out, n_ev, 0
-        p1 = _pick(basis, m, y_sw, pk[1], peak)
-        turning_peaks(Tp, KP, TB, inv_d, pidx, m, y, y_sw, s_first, h, peak, a, a2, t, keep_from, basis, p0, p1)
+        turning_peaks(Tp, KP, TB, inv_d, pidx, m, y, y_sw, s_first, h, peak, a, a2, t, keep_from)
         n_fallen = _fallen_at(s_first, watch, n_watch, root, fallen)
         t = t_next
-        n_out = emit(out_t, out_y, out_m, n_out, t, y_sw, m, peak, keep_from, basis, p1)
-        code, mode, n_next = _switch(t, m, y, y_sw, fallen, n_fallen, crossed, trans, settleT, has_settle, g0, Gc, look,
-                                     ng, chatter, work, ev_t, ev_slot, ev_from, ev_to, ev_group, n_ev, counters[0], basis)
+        y[:] = y_sw
+        n_out = emit(out_t, out_y, n_out, t, y, peak, keep_from)
+        code, mode, n_next = _resolve(t, m, y_sw, fallen, n_fallen, crossed, trans, settleT, has_settle, AT, c, G, g0,
+                                      GA, Gc, look, ng, chatter, work, ev_t, ev_slot, ev_from, ev_to, ev_group, n_ev,
+                                      counters[0])
         if code >= 0:  # a bound fell, or the caller resolves the switch
             return code, t, m, i_out, n_out, n_ev, n_fallen
         counters[0] += 1
         m, n_ev = mode, n_next
-        p0 = _pick(basis, m, y, pk[0], peak)
+        y[:] = y_sw
         if n_ev + 2 * ng + 2 > cap_ev:
             return EVENTS_FULL, t, m, i_out, n_out, n_ev, 0
         _guards_at_start(G[m], g0[m], GA[m], Gc[m], y, g, dg, on, True)
@@ -955,9 +785,8 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
 
 
 def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d, Tg, KT,
-              settleT, has_settle, trans, look, ng, chatter, out_t, out_y, out_m, ev_t, ev_slot, ev_from, ev_to, ev_group,
-              counters, fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, Tp, KP, TB, pidx, peak, keep_from, halves,
-              basis):
+              settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group, counters,
+              fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, Tp, KP, TB, pidx, peak, keep_from, halves):
     """:func:`run` for the members ``members`` of a batch sharing one mode
     table: member b steps from (t[b], Y[b]) in mode M[b] to t_end[b] with its
     own outputs (t_out[b, :n_t_out[b]], from i_out[b]; every step when
@@ -968,44 +797,27 @@ def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, ga
     compiled loop once per round instead of once per member; each member runs
     alone through its switches, so its arithmetic is that of its own run.
     Member b's samples before keep_from[b] are not output, its magnitudes go
-    into peak[b] (:func:`emit`). (ST, S0: :func:`run_gemm`'s, not read here.)
-    Y is physical on entry and return; in between a member is in the
-    coordinates of its mode (:func:`run`, :func:`_into_basis`)."""
+    into peak[b] (:func:`emit`). (ST, S0: :func:`run_gemm`'s, not read here.)"""
     for b in members:
-        _into_basis(b, Y, M, basis, work)
         res = run(t[b], t_end[b], Y[b], M[b], t_out[b, :n_t_out[b]], i_out[b], every[b], H, PhiT, gam, AT, c, G,
-                  g0, GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t[b], out_y[b],
-                  out_m[b], ev_t[b], ev_slot[b], ev_from[b], ev_to[b], ev_group[b], counters[b:b + 1], fallen[b], W,
-                  work, True, False, Tp, KP, TB, pidx, peak[b], keep_from[b], halves, basis)
+                  g0, GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t[b], out_y[b], ev_t[b], ev_slot[b],
+                  ev_from[b], ev_to[b], ev_group[b], counters[b:b + 1], fallen[b], W, work, True, False, Tp, KP, TB,
+                  pidx, peak[b], keep_from[b], halves)
         code[b], t[b], M[b], i_out[b], n_out[b], n_ev[b], n_fallen[b] = res
-        _out_of_basis(b, Y, M, code, basis, work)
-
-
-def _into_basis(b, Y, M, basis, work):
-    """Member b's physical state Y[b] into its mode's stepping coordinates (T^-1 y in a modal basis)."""
-    if basis[0][M[b]]:
-        to_basis(basis[5][M[b]], Y[b], work[2, :Y.shape[1]])
-
-
-def _out_of_basis(b, Y, M, code, basis, work):
-    """Member b's state back to physical at its return (already so on SWITCH and EXCEEDED, see :func:`run`)."""
-    if basis[0][M[b]] and code[b] != SWITCH and code[b] != EXCEEDED:
-        to_basis(basis[4][M[b]], Y[b], work[2, :Y.shape[1]])
 
 
 
 def alone(b, fresh, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d,
-          Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, out_m, ev_t, ev_slot, ev_from, ev_to,
-          ev_group, counters, fallen, W, work, code, n_out, n_ev, n_fallen, Tp, KP, TB, pidx, peak, keep_from, halves,
-          basis):
+          Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group,
+          counters, fallen, W, work, code, n_out, n_ev, n_fallen, Tp, KP, TB, pidx, peak, keep_from, halves):
     """Member b of :func:`run_gemm` stepped by :func:`run` to the end of its next step that crosses nothing
     (True: it rejoins the matrix-matrix steps) or to whatever else ends it (its code set); its outputs and
     events appended to those of this call."""
     o, e = n_out[b], n_ev[b]
     res = run(t[b], t_end[b], Y[b], M[b], t_out[b, :n_t_out[b]], i_out[b], every[b], H, PhiT, gam, AT, c, G, g0, GA,
               Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t[b, o:], out_y[b, o:],
-              out_m[b, o:], ev_t[b, e:], ev_slot[b, e:], ev_from[b, e:], ev_to[b, e:], ev_group[b, e:],
-              counters[b:b + 1], fallen[b], W, work, fresh, True, Tp, KP, TB, pidx, peak[b], keep_from[b], halves, basis)
+              ev_t[b, e:], ev_slot[b, e:], ev_from[b, e:], ev_to[b, e:], ev_group[b, e:], counters[b:b + 1],
+              fallen[b], W, work, fresh, True, Tp, KP, TB, pidx, peak[b], keep_from[b], halves)
     state, t[b], M[b], i_out[b] = res[0], res[1], res[2], res[3]
     n_out[b], n_ev[b], n_fallen[b] = o + res[4], e + res[5], res[6]
     if state == REJOIN:
@@ -1015,9 +827,8 @@ def alone(b, fresh, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, 
 
 
 def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d,
-             Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, out_m, ev_t, ev_slot, ev_from, ev_to,
-             ev_group, counters, fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, Tp, KP, TB, pidx, peak, keep_from,
-             halves, basis):
+             Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group,
+             counters, fallen, W, work, code, n_out, n_ev, n_fallen, ST, S0, Tp, KP, TB, pidx, peak, keep_from, halves):
     """:func:`run_batch` with the members in one mode stepped together: the
     step of every member of mode m whose step crosses nothing is one
     matrix-matrix product ``Y[group] Phi(h)' + gamma`` (BLAS's), and the
@@ -1030,9 +841,7 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
     from the step's start, which locates and makes its switches as in its
     own run, and rejoins at the end of its first step that crosses nothing
     again. A member's arithmetic is its own run's but for the order of the
-    sums in the products: the same answers to the propagator's round-off.
-    A mode stepped in its modal basis steps each member by its band (O(n)).
-    Y is physical on entry and return (:func:`run_batch`)."""
+    sums in the products: the same answers to the propagator's round-off."""
     n, nslot = Y.shape[1], G.shape[1]
     V = np.zeros((Y.shape[0], S0.shape[1]))  # each member's Y ST + S0 at its state
     off = np.zeros(nslot, dtype=np.bool_)
@@ -1042,11 +851,10 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
     n_pool = 0
     for b in members:
         n_out[b], n_ev[b], n_fallen[b] = 0, 0, 0
-        _into_basis(b, Y, M, basis, work)
         if alone(b, True, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb,
-                 inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, out_m, ev_t, ev_slot,
-                 ev_from, ev_to, ev_group, counters, fallen, W, work, code, n_out, n_ev, n_fallen, Tp, KP, TB, pidx, peak,
-                 keep_from, halves, basis):
+                 inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to,
+                 ev_group, counters, fallen, W, work, code, n_out, n_ev, n_fallen, Tp, KP, TB, pidx, peak, keep_from,
+                 halves):
             pool[n_pool] = b
             n_pool += 1
     for k in range(n_pool):
@@ -1074,15 +882,11 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
             if k == 0:
                 continue
             h = H[m]
-            Z = np.empty((k, n))
-            if basis[0][m]:
-                for r in range(k):
-                    advance(PhiT[m], basis[1][m], True, Y[order[start[m] + r]], gam[m], Z[r])
-            else:
-                for r in range(k):
-                    assign(Z[r], Y[order[start[m] + r]])
-                Z = np.dot(Z, PhiT[m])
-                Z += gam[m]
+            X = np.empty((k, n))
+            for r in range(k):
+                X[r, :] = Y[order[start[m] + r]]
+            Z = np.dot(X, PhiT[m])
+            Z += gam[m]
             U = np.dot(Z, ST[m])
             U += S0[m]
             for r in range(k):
@@ -1095,18 +899,16 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                     ok = screen(m, Y[b], V[b, :nslot], u[:nslot], V[b, nslot:2 * nslot], u[nslot:2 * nslot], off,
                                 False, 1.0, h, g0[m], Gd, Fb, inv_d, Tg, KT, watch, V[b], True) == 0
                 if ok:
-                    turning_peaks(Tp, KP, TB, inv_d, pidx, m, Y[b], y_new, 1.0, h, peak[b], a, a2, t[b], keep_from[b],
-                                  basis, V[b, 5 * nslot:], u[5 * nslot:])
+                    turning_peaks(Tp, KP, TB, inv_d, pidx, m, Y[b], y_new, 1.0, h, peak[b], a, a2, t[b], keep_from[b])
                     t[b] = t[b] + h
-                    assign(Y[b], y_new)
-                    assign(V[b], u)
+                    Y[b, :] = y_new
+                    V[b, :] = u
                     if every[b]:
-                        n_out[b] = emit(out_t[b], out_y[b], out_m[b], n_out[b], t[b], y_new, m, peak[b], keep_from[b],
-                                        basis, u[5 * nslot:])
+                        n_out[b] = emit(out_t[b], out_y[b], n_out[b], t[b], y_new, peak[b], keep_from[b])
                 elif alone(b, False, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0,
                            GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y,
-                           out_m, ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work, code, n_out,
-                           n_ev, n_fallen, Tp, KP, TB, pidx, peak, keep_from, halves, basis):
+                           ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work, code, n_out,
+                           n_ev, n_fallen, Tp, KP, TB, pidx, peak, keep_from, halves):
                     affine_t(ST[M[b]], Y[b], S0[M[b]], V[b])
                 else:
                     continue  # its run ended, or it waits for its caller (a switch, a buffer full)
@@ -1114,8 +916,6 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                 kept += 1
         pool, after = after, pool
         n_pool = kept
-    for b in members:
-        _out_of_basis(b, Y, M, code, basis, work)
 
 
 _KERNELS = {}
@@ -1156,13 +956,9 @@ def _register():
     implement(affine_t, _affine_t_loops, True)
     implement(product_t, _product_t_loops, True)
     implement(assign, _assign_loops, True)
-    implement(band_t, _band_loops, True)
-    implement(row_dot, _row_dot_loops, True)
-    implement(unkept, _unkept_loops, True)
-    for func in (advance, to_basis, _picked, _into_basis, _out_of_basis, series, coefficients, poly, falling_root,
-                 hermite, first_root, guard_series, derivative, evaluate, state_at, violated, emit, turning_peaks,
-                 _switch, _extend, screen, _guards_at_start, _first_crossing, _requested_outputs, _fallen_at,
-                 _resolve, _bounces_below_tolerance, run, alone, _step, _pick):
+    for func in (series, coefficients, poly, falling_root, hermite, first_root, guard_series, derivative, evaluate,
+                 state_at, violated, emit, turning_peaks, _extend, screen, _guards_at_start, _first_crossing,
+                 _requested_outputs, _fallen_at, _resolve, _bounces_below_tolerance, run, alone):
         implement(func, func, func in _INLINED)
 
 
@@ -1201,14 +997,9 @@ class ModeTable:
         summary's, :meth:`_sampling_step`, whose table also holds the Taylor
         series of the coordinates that have a rate state, ``turning``, for their
         peaks between samples: :meth:`turning_rows`, :func:`turning_peaks`).
-    modal : bool or None
-        Step each mode in its real modal basis where it has a well-conditioned
-        one (:mod:`~aeroelastic.solvers.modal_basis`; True), or in the physical
-        basis (False); default: from :data:`MODAL_STATES` states on, with
-        ``sampling="motion"``.
     """
 
-    def __init__(self, system, bounds, *, step, span, capacity=4, sampling="record", modal=None):
+    def __init__(self, system, bounds, *, step, span, capacity=4, sampling="record"):
         # held weakly: the tables kept with a system (exact.mode_tables, a dictionary weak in the system) would
         # otherwise hold their system alive, and every system a process ever ran would stay (a sweep's speeds)
         self._system, self.sampling = weakref.ref(system), sampling
@@ -1225,17 +1016,6 @@ class ModeTable:
         names = list(system.state_names)
         pairs = [(names.index(q), names.index(q + "_dot")) for q in system.coordinates if q + "_dot" in names]
         self.turning = np.array(pairs if sampling == "motion" else [], dtype=np.int64).reshape(-1, 2)
-        # the states whose peaks a mode stepped in its modal basis keeps: the turning coordinates, their rates,
-        # the other coordinates (a summary's scales); the others' are NaN there (Propagator.run_batch)
-        coords = [names.index(q) for q in system.coordinates]
-        rest = [i for i in coords if i not in self.turning[:, 0]]
-        self.peaked = np.r_[self.turning[:, 0], self.turning[:, 1], rest].astype(np.int64)
-        # by default a summary's or an events record's table (sampling "motion"), where it was measured faster;
-        # a full record's samples, one a step, would each cost the product with T the step saves
-        self.modal_wanted = self.n >= MODAL_STATES and sampling == "motion" if modal is None else bool(modal)
-        # a summary's table (sampling "motion") reads those states physical at every step with the guards' rows
-        # (screen_rows), where a modal mode would make them from T's rows twice a step (turning_peaks, emit)
-        self.picked = len(self.peaked) if self.modal_wanted and sampling == "motion" else 0
         self._lock = threading.Lock()
         self._allocate(capacity)
 
@@ -1248,12 +1028,9 @@ class ModeTable:
         n, ns = self.n, self.nslot
         shapes = {"H": (), "look": (), "PhiT": (n, n), "gam": (n,), "AT": (n, n), "c": (n,), "G": (ns, n),
                   "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "Gd": (ns, 3, n + 1), "Fb": (ns, 6), "inv_d": (n + 1,),
-                  "Tg": (ns, MAX_TERMS, n + 1), "KT": (), "settleT": (n, n), "ST": (n, 5 * ns + self.picked),
-                  "S0": (5 * ns + self.picked,),
+                  "Tg": (ns, MAX_TERMS, n + 1), "KT": (), "settleT": (n, n), "ST": (n, 5 * ns), "S0": (5 * ns,),
                   "Tp": (len(self.turning), MAX_TERMS, n + 1), "KP": (), "TB": (len(self.turning), 2),
-                  "HalfT": (HALVINGS, n, n), "half_gam": (HALVINGS, n), "KH": (),
-                  "TT": (n, n), "TiT": (n, n), "PhiB": (3, n), "AB": (3, n), "HalfB": (HALVINGS, 3, n),
-                  "ATp": (n, n), "cp": (n,), "Gp": (ns, n), "GAp": (ns, n), "Prow": (len(self.peaked), n)}
+                  "HalfT": (HALVINGS, n, n), "half_gam": (HALVINGS, n), "KH": ()}
         old = getattr(self, "H", None)
         for name, shape in shapes.items():
             new = np.zeros((capacity, *shape))
@@ -1261,7 +1038,6 @@ class ModeTable:
                 new[:len(old)] = getattr(self, name)
             setattr(self, name, new)
         for name, fill, dtype in (("has_settle", False, np.bool_), ("built", False, np.bool_),
-                                  ("modal", False, np.bool_),
                                   ("trans", -1, np.int64)):
             new = np.full((capacity, self.ng) if name == "trans" else capacity, fill, dtype=dtype)
             if old is not None:
@@ -1325,12 +1101,6 @@ class ModeTable:
         if len(halves):
             self.HalfT[m], self.half_gam[m] = halves[:, :n, :n].transpose(0, 2, 1), halves[:, :n, n]
         self.G[m], self.g0[m], self.GA[m], self.Gc[m] = G, g0, G @ A, G @ c
-        self.ATp[m], self.cp[m], self.Gp[m], self.GAp[m] = A.T, c, G, G @ A  # what a switch reads (_resolve)
-        basis = None
-        if self.modal_wanted:
-            basis = _MADE.made(content_key("modal", h, A, c, G, g0), lambda: self._modal(A, c, G, g0, h))
-        if basis is not None:
-            self._modal_tables(m, basis)
         rows = self.screen_rows(m)
         self.ST[m], self.S0[m] = rows[:, :n].T, rows[:, n]
         held = system._mode_matrices(key).constraint
@@ -1377,66 +1147,6 @@ class ModeTable:
         halves = self._halvings(B, d) if n >= HALVING_STATES else np.zeros((0, n + 1, n + 1))
         return float(h), E, halves, 1.0 / d, KT, Gd, Fb, Tg
 
-    def _modal(self, A, c, G, g0, h):
-        """What a mode's arrays in its modal basis are made of (:mod:`~aeroelastic.solvers.modal_basis`), or
-        None where the basis is refused: (T, T^-1, the bands of L, exp(L h) and exp(L h / 2^q), Gamma(h) T^-1
-        c and its halvings', T^-1 c, and :meth:`_guard_series`' 1 / d, K, rows and Taylor rows made in that
-        basis, balanced as the physical one is)."""
-        import scipy.linalg
-
-        found = modal_basis(A)
-        if found is None:
-            return None
-        T, Ti, L, _ = found
-        n, cm = self.n, Ti @ c
-        taus = h / 2.0 ** np.arange(HALVINGS + 1)
-        bands = [band_exponential(L, tau) for tau in taus]
-        E = np.array([b[0] for b in bands])
-        gam = np.array([band_dot(b[1], cm) for b in bands])
-        aug = np.zeros((n + 1, n + 1))
-        aug[:n, :n], aug[:n, n] = band_matrix(L), cm
-        with np.errstate(all="ignore"):
-            B, (d, _) = scipy.linalg.matrix_balance(aug * h, permute=False, separate=True)
-        if not (np.isfinite(d).all() and (d > 0).all() and np.isfinite(B).all()):
-            B, d = aug * h, np.ones(n + 1)
-        Tg = np.zeros(self.Tg.shape[1:])
-        KT, Gd, Fb = self._guard_series(np.hstack([G @ T, g0[:, None]]) * d, B, 1.0 / d, Tg)
-        return T, Ti, L, E, gam, cm, 1.0 / d, KT, Gd, Fb, Tg
-
-    def _modal_tables(self, m, basis):
-        """Mode m's stepping arrays (Phi, Gamma c, A, c, the guards' rows and series, the halvings) in its modal
-        basis z = T^-1 y, as bands (PhiB, AB, HalfB) and dense; the physical ones a switch reads are kept
-        (ATp, cp, Gp, GAp, settleT)."""
-        T, Ti, L, E, gam, cm, inv_d, KT, Gd, Fb, Tg = basis
-        self.modal[m] = True
-        self.TT[m], self.TiT[m], self.Prow[m] = T.T, Ti.T, T[self.peaked]
-        self.PhiB[m], self.AB[m], self.HalfB[m] = E[0], L, E[1:]
-        self.PhiT[m], self.gam[m], self.AT[m], self.c[m] = band_matrix(E[0]).T, gam[0], band_matrix(L).T, cm
-        self.HalfT[m] = [band_matrix(b).T for b in E[1:]]
-        self.half_gam[m], self.KH[m] = gam[1:], HALVINGS
-        GT = self.Gp[m] @ T
-        self.G[m], self.GA[m] = GT, GT @ band_matrix(L)
-        self.inv_d[m], self.KT[m], self.Gd[m], self.Fb[m], self.Tg[m] = inv_d, KT, Gd, Fb, Tg
-
-    def basis(self):
-        """The modal tables the kernel reads (:func:`run`'s ``basis``): which modes step in their modal basis,
-        the bands of Phi, A and the halvings, T' and T^-T, the rows of T of the states ``peaked`` and those
-        states (as indices and as a mask), the physical A', c, G and G A a switch reads, and an empty array
-        (no values of those states made already: :func:`emit`'s ``picked`` in :func:`run`)."""
-        mask = np.zeros(self.n, dtype=np.bool_)
-        mask[self.peaked] = True
-        return (self.modal, self.PhiB, self.AB, self.HalfB, self.TT, self.TiT, self.Prow, self.peaked, mask,
-                self.ATp, self.cp, self.Gp, self.GAp, np.zeros(0))
-
-    def physical(self, Z, modes):
-        """States Z (rows) in the stepping coordinates of their modes ``modes`` (an index a row) made physical
-        (a copy): y = T z for a mode stepped in its modal basis, one matrix product per such mode."""
-        out = np.array(Z)
-        for m in np.unique(modes[self.modal[modes]]) if len(Z) else ():
-            rows = modes == m
-            out[rows] = Z[rows] @ self.TT[m]
-        return out
-
     @staticmethod
     def _halvings(B, d):
         """exp(B / 2^q) for q = 1 ... HALVINGS (B a mode's balanced [[A, c], [0, 0]] h, d its balancing),
@@ -1462,23 +1172,15 @@ class ModeTable:
         aug = np.zeros((n + 1, n + 1))
         aug[:n, :n], aug[:n, n] = self.AT[m].T, self.c[m]
         B = aug * self.H[m] * d[None, :] / d[:, None]
-        pick = np.eye(n + 1)[self.turning[:, 0]]
-        if self.modal[m]:  # the coordinates' rows of T, applied to (z, 1)
-            pick[:, :n] = self.TT[m].T[self.turning[:, 0]]
-        K, _, bounds = self._guard_series(pick * d, B, self.inv_d[m], self.Tp[m])
+        K, _, bounds = self._guard_series(np.eye(n + 1)[self.turning[:, 0]] * d, B, self.inv_d[m], self.Tp[m])
         self.KP[m], self.TB[m] = K, bounds[:, :2]
 
     def screen_rows(self, m):
         """The rows (each applied to (y, 1)) of what :func:`screen` reads of a state in mode m at every step,
-        by blocks of one row per guard slot: values, rates and the three derivative rows (``Gd``), then the
-        ``picked`` states ``peaked`` (physical: T's rows in a modal basis); (5 nslot + picked, n + 1)."""
+        by blocks of one row per guard slot: values, rates and the three derivative rows (``Gd``); (5 nslot,
+        n + 1)."""
         blocks = [np.hstack([self.G[m], self.g0[m][:, None]]), np.hstack([self.GA[m], self.Gc[m][:, None]])]
         blocks += [self.Gd[m][:, k] for k in range(3)]
-        if self.picked:
-            pick = np.eye(self.n + 1)[self.peaked]
-            if self.modal[m]:
-                pick[:, :self.n] = self.Prow[m]
-            blocks.append(pick)
         return np.concatenate(blocks)
 
     def _sampling_step(self, aug):
@@ -1676,9 +1378,7 @@ class Run:
     peak : (n,) array or None
         The largest magnitude of each state over the samples, those not kept
         included, and the coordinates' turning points (with ``keep_from`` of
-        :meth:`Propagator.run_batch`); NaN (not tracked) for a state other than
-        the coordinates and their rates once the run has stepped a mode in its
-        modal basis.
+        :meth:`Propagator.run_batch`).
     span : (2, n) array or None
         Each state's least and largest value from ``keep_from`` on, NaN where
         not exact (see :meth:`Propagator.run_batch`).
@@ -1755,7 +1455,7 @@ class Propagator:
         not kept (a summary's first half) but for the switching point a run
         hands back and its end; each Run's ``peak`` is then the largest
         magnitude of each state over all its samples and its coordinates'
-        turning points (NaN for the states :class:`Run` says), and its ``span`` each state's least and largest value
+        turning points, and its ``span`` each state's least and largest value
         from keep_from on, exact for the coordinates with a rate state (their
         turning points on the exact trajectory), NaN for the others (else
         both None)."""
@@ -1786,7 +1486,7 @@ class Propagator:
         counters = np.zeros(B, dtype=np.int64)
         fallen = np.zeros((B, max(tab.nslot, 1)), dtype=np.int64)
         code, n_out, n_ev, n_fallen = (np.zeros(B, dtype=np.int64) for _ in range(4))
-        out_t, out_y, out_m = np.zeros((B, capacity)), np.zeros((B, capacity, n)), np.zeros((B, capacity), np.int64)
+        out_t, out_y = np.zeros((B, capacity)), np.zeros((B, capacity, n))
         results = [None] * B
         active = np.arange(B, dtype=np.int64)
         loop = self._gemm if B > 1 else self._run
@@ -1794,9 +1494,9 @@ class Propagator:
         while active.size:
             loop(active, t, t_end, Y, M, t_out, n_t_out, i_out, every, tab.H, tab.PhiT, tab.gam, tab.AT, tab.c, tab.G,
                  tab.g0, tab.GA, tab.Gc, tab.Gd, tab.Fb, tab.inv_d, tab.Tg, tab.KT, tab.settleT, tab.has_settle, trans,
-                 tab.look, tab.ng, self.chatter, out_t, out_y, out_m, *ev, counters, fallen, self._W, self._work, code,
-                 n_out, n_ev, n_fallen, tab.ST, tab.S0, tab.Tp, tab.KP, tab.TB, tab.turning, peak, keep,
-                 (tab.HalfT, tab.half_gam, tab.KH), tab.basis())
+                 tab.look, tab.ng, self.chatter, out_t, out_y, *ev, counters, fallen, self._W, self._work, code, n_out,
+                 n_ev, n_fallen, tab.ST, tab.S0, tab.Tp, tab.KP, tab.TB, tab.turning, peak, keep,
+                 (tab.HalfT, tab.half_gam, tab.KH))
             again, grow = [], False
             for b in active:
                 made[b] += n_ev[b]
@@ -1805,11 +1505,10 @@ class Propagator:
                     # the caller to count the instants and raise at the one that passed it
                     code[b] = DONE
                 # the buffers' rows of a member that goes on are copied (the next call writes over them); of one
-                # that ends, read where they are by its Run's concatenation, their one copy (the states: made
-                # physical, a copy, by the table)
+                # that ends, read where they are by its Run's concatenation, their one copy
                 take = np.copy if code[b] in (OUT_FULL, EVENTS_FULL) else np.asarray
                 ts[b].append(take(out_t[b, :n_out[b]]))
-                ys[b].append(tab.physical(out_y[b, :n_out[b]], out_m[b, :n_out[b]]))
+                ys[b].append(take(out_y[b, :n_out[b]]))
                 if n_ev[b]:  # as arrays: a tuple a switch kept the garbage collector busy (Instants)
                     chunks[b].append([take(e[b, :n_ev[b]]) for e in ev])
                 if code[b] in (OUT_FULL, EVENTS_FULL):
@@ -1830,7 +1529,7 @@ class Propagator:
                                      _OUTCOMES[int(code[b])], slots, *self._peaks(peak[b], keep_from))
             if grow:
                 capacity *= 2
-                out_t, out_y, out_m = np.zeros((B, capacity)), np.zeros((B, capacity, n)), np.zeros((B, capacity), np.int64)
+                out_t, out_y = np.zeros((B, capacity)), np.zeros((B, capacity, n))
             active = np.array(again, dtype=np.int64)
         return results
 

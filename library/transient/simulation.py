@@ -272,8 +272,7 @@ def simulate(system, t_end, initial=None, *, t_start=0.0, solver=None, method=No
         and its turns between them found on the exact trajectory (where its rate changes sign):
         exact to round-off unless a swing is sampled about twice a cycle or less; the other states'
         are sample maxima (low by at most ``1 - cos(pi / 40)`` = 0.3 % of the motion at that
-        frequency, more of faster components: on the 48-state stabilator a rate or a lag up to 7 %);
-        NaN (not tracked) for the states but coordinates and rates where a mode stepped in its modal basis.
+        frequency, more of faster components: on the 48-state stabilator a rate or a lag up to 7 %).
     confirm : bool
         With ``record="summary"``: settle a limit cycle, non-periodic or
         growing reading by shooting a periodic orbit from the run's last
