@@ -28,9 +28,17 @@ def stabilator():
     return system, bounds, table
 
 
-def whole_step(table):
-    """The same tables without their halvings: a switch's state from the whole step's series (as before them)."""
+def halvings(table):
+    """The same tables without their modal bases: a switch's state from the halving tables."""
     plain = copy.copy(table)
+    plain.KM = np.zeros_like(table.KM)
+    return plain
+
+
+def whole_step(table):
+    """The same tables without their modal bases and halvings: a switch's state from the whole step's series (as
+    before them)."""
+    plain = halvings(table)
     plain.KH = np.zeros_like(table.KH)
     return plain
 
@@ -64,8 +72,8 @@ def test_a_switch_state_from_the_halving_tables_is_the_trajectory_to_round_off(s
     W, scratch = np.zeros((MAX_TERMS, n)), np.zeros(n)
     # the step's ends, the grid j / 8 and either side of its midpoints (the rest's series forwards, backwards)
     fractions = np.r_[np.linspace(0.0, 1.0, 37), 1 / 16 + 1e-3, 3 / 32, 0.5 - 1e-3, 15 / 16 + 1e-9, 1 - 1e-9]
-    for label, tab in (("tables", table), ("series", whole_step(table))):
-        halves = (tab.HalfT, tab.half_gam, tab.KH)
+    for label, tab in (("tables", halvings(table)), ("series", whole_step(table))):
+        halves = tab.switch_arrays()
         for m in range(3):
             aug = np.zeros((n + 1, n + 1))
             aug[:n, :n], aug[:n, n] = table.AT[m].T, table.c[m]
@@ -100,7 +108,7 @@ def test_switch_times_from_the_halving_tables_are_those_of_the_whole_steps_serie
     ys = [system.initial_state({"pitch": f"{a}deg"}) for a in (2.0, 4.0, 7.0, 10.0)]
     requests = [(0.0, y, system.initial_mode(0.0, y), SPAN, ()) for y in ys]
     runs = [Propagator(system, bounds, span=SPAN, table=tab).run_batch(requests)
-            for tab in (table, whole_step(table))]
+            for tab in (halvings(table), whole_step(table))]
     for ours, theirs in zip(*runs):
         t_ours, t_theirs = (np.array([i[0][0] for i in r.instants]) for r in (ours, theirs))
         assert len(t_ours) == len(t_theirs) > 150 and ours.key == theirs.key

@@ -59,6 +59,7 @@ The same source runs compiled by numba or as plain Python over numpy arrays
 the order of summation in the matrix-vector products.
 """
 
+import math
 import threading
 import weakref
 
@@ -69,6 +70,7 @@ from ..errors import ParameterError, SolverError
 from .content_cache import ContentCache, content_key
 from .instants import Instants
 from .kernels import use_numba
+from .modal_basis import modal_basis
 
 #: Return codes of :func:`run`.
 DONE, SWITCH, EXCEEDED, OUT_FULL, EVENTS_FULL, NO_SERIES, REJOIN = range(7)
@@ -324,16 +326,56 @@ def evaluate(W, K, s, out):
             acc = acc * s + W[k, i]
         out[i] = acc
 
+def _pair_gamma(a, w, tau):
+    """(p, q) of a 2 x 2 block's Gamma(tau) = (e^(lambda tau) - 1) / lambda = p + i q, lambda = a + i w (w != 0):
+    e^z - 1 = expm1(x) - 2 e^x sin(y / 2)^2 + 2 i e^x sin(y / 2) cos(y / 2) for z = x + i y has no cancelling
+    beyond its parts' rounding, where e^z - 1 itself would lose log10(1 / |z|) digits (a slow lag's pole)."""
+    grow = math.expm1(a * tau)
+    sin, cos = math.sin(0.5 * w * tau), math.cos(0.5 * w * tau)
+    re, im = grow - 2.0 * (1.0 + grow) * sin * sin, 2.0 * (1.0 + grow) * sin * cos
+    size = a * a + w * w
+    return (re * a + im * w) / size, (im * a - re * w) / size
+
+
+def modal_state(TT, TiT, band, zc, y, tau, z, out):
+    """out = y(t0 + tau) of y' = A y + c from y = y(t0), A = T L T^-1 (a mode's modal basis, TT = T' and TiT =
+    T^-T stored transposed, L's band, zc = T^-1 c: :meth:`ModeTable._modal`), as its increment:
+    y + T Gamma(tau) (L z + zc), z = T^-1 y (in ``z``), which is T (exp(L tau) z + Gamma(tau) zc) (Gamma L =
+    exp(L tau) - I), two n x n products and a transcendental or three a block. The basis' rounding (about
+    cond(T) eps of |y|, :data:`~aeroelastic.solvers.modal_basis.MODAL_CONDITION`) enters through the increment
+    alone, which vanishes with tau: the state at a switch near the step's start keeps y's own digits."""
+    product_t(TiT, y, z)
+    n, i = y.shape[0], 0
+    while i < n:
+        a, w = band[0, i], band[1, i]
+        if w == 0.0:  # a real eigenvalue a: Gamma = (e^(a tau) - 1) / a
+            v = a * z[i] + zc[i]
+            z[i] = v * (math.expm1(a * tau) / a if a != 0.0 else tau)
+            i += 1
+        else:  # a pair a +- i w, the block [[a, w], [-w, a]]
+            v0 = a * z[i] + w * z[i + 1] + zc[i]
+            v1 = a * z[i + 1] - w * z[i] + zc[i + 1]
+            p, q = _pair_gamma(a, w, tau)
+            z[i], z[i + 1] = p * v0 + q * v1, p * v1 - q * v0
+            i += 2
+    affine_t(TT, z, y, out)
+
+
 def state_at(m, y, s, h, PhiT, gam, AT, c, halves, W, scratch, out):
     """y(t0 + s h) over a step of mode m from y into ``out``, for 0 <= s <= 1; False when its series does not
-    reach round-off within MAX_TERMS terms. With the mode's halving tables (``halves``, :meth:`ModeTable.
-    _halvings`: Phi and Gamma c at h / 2, h / 4, ..., h / 2^HALVINGS) the state is carried to the nearest
+    reach round-off within MAX_TERMS terms. ``halves`` holds the arrays of :meth:`ModeTable.switch_arrays`.
+    A mode with a modal basis (KM[m], :meth:`ModeTable._modal`) makes it there, by two products
+    (:func:`modal_state`). Else with the mode's halving tables (HalfT, half_gam, KH: Phi and Gamma c at h / 2,
+    h / 4, ..., h / 2^HALVINGS) the state is carried to the nearest
     multiple j / 2^HALVINGS of the step by the tables of j's binary digits (a product each) and from there by
     the series over the rest, r h with |r| <= 2^-(HALVINGS + 1) (backwards when r < 0): 11 to 16 terms at the
     stabilator's 48 and 144 states instead of 19 to 34 over the whole step. Without them (KH[m] == 0, a small
     system, where the series costs less than the tables' making) the state's series over the step evaluated
     at s."""
-    HalfT, half_gam, KH = halves
+    HalfT, half_gam, KH, TT, TiT, band, zc, KM = halves
+    if KM[m]:
+        modal_state(TT[m], TiT[m], band[m], zc[m], y, s * h, scratch, out)
+        return True
     if KH[m] == 0:
         K = series(AT[m], c[m], y, h, W, scratch)
         if K:
@@ -957,8 +999,8 @@ def _register():
     implement(product_t, _product_t_loops, True)
     implement(assign, _assign_loops, True)
     for func in (series, coefficients, poly, falling_root, hermite, first_root, guard_series, derivative, evaluate,
-                 state_at, violated, emit, turning_peaks, _extend, screen, _guards_at_start, _first_crossing,
-                 _requested_outputs, _fallen_at, _resolve, _bounces_below_tolerance, run, alone):
+                 _pair_gamma, modal_state, state_at, violated, emit, turning_peaks, _extend, screen, _guards_at_start,
+                 _first_crossing, _requested_outputs, _fallen_at, _resolve, _bounces_below_tolerance, run, alone):
         implement(func, func, func in _INLINED)
 
 
@@ -1030,7 +1072,8 @@ class ModeTable:
                   "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "Gd": (ns, 3, n + 1), "Fb": (ns, 6), "inv_d": (n + 1,),
                   "Tg": (ns, MAX_TERMS, n + 1), "KT": (), "settleT": (n, n), "ST": (n, 5 * ns), "S0": (5 * ns,),
                   "Tp": (len(self.turning), MAX_TERMS, n + 1), "KP": (), "TB": (len(self.turning), 2),
-                  "HalfT": (HALVINGS, n, n), "half_gam": (HALVINGS, n), "KH": ()}
+                  "HalfT": (HALVINGS, n, n), "half_gam": (HALVINGS, n), "KH": (),
+                  "TT": (n, n), "TiT": (n, n), "band": (3, n), "zc": (n,), "KM": ()}
         old = getattr(self, "H", None)
         for name, shape in shapes.items():
             new = np.zeros((capacity, *shape))
@@ -1089,7 +1132,7 @@ class ModeTable:
         G, g0 = self._guards(key)
         # made from these arrays and the step's parameters alone: a new system object with the same matrices
         # (system.at at the same condition again) reuses them (content_cache)
-        h, E, halves, inv_d, KT, Gd, Fb, Tg = _MADE.made(
+        h, E, halves, basis, inv_d, KT, Gd, Fb, Tg = _MADE.made(
             content_key("mode", self.step, self.span, self.sampling, A, c, G, g0),
             lambda: self._exponential(A, c, G, g0, key))
         check_steps(self.span / h, f"the exact solver's step of {h:.3g} in mode {system.mode_names(key)} (its "
@@ -1100,6 +1143,10 @@ class ModeTable:
         self.KH[m] = len(halves)
         if len(halves):
             self.HalfT[m], self.half_gam[m] = halves[:, :n, :n].transpose(0, 2, 1), halves[:, :n, n]
+        self.KM[m] = basis is not None
+        if basis is not None:
+            T, T_inv, L = basis
+            self.TT[m], self.TiT[m], self.band[m], self.zc[m] = T.T, T_inv.T, L, T_inv @ c
         self.G[m], self.g0[m], self.GA[m], self.Gc[m] = G, g0, G @ A, G @ c
         rows = self.screen_rows(m)
         self.ST[m], self.S0[m] = rows[:, :n].T, rows[:, n]
@@ -1118,8 +1165,8 @@ class ModeTable:
 
     def _exponential(self, A, c, G, g0, key):
         """What a mode's arrays are made of from its matrices, the guards (G, g0) and the step's parameters
-        alone: (h, exp([[A, c], [0, 0]] h), its halvings (:meth:`_halvings`), the balancing's 1 / d, and
-        :meth:`_guard_series`' K, rows, bounds and Taylor rows)."""
+        alone: (h, exp([[A, c], [0, 0]] h), its halvings (:meth:`_halvings`), its modal basis (:meth:`_modal`),
+        the balancing's 1 / d, and :meth:`_guard_series`' K, rows, bounds and Taylor rows)."""
         import scipy.linalg
 
         system, n = self.system, self.n
@@ -1145,7 +1192,24 @@ class ModeTable:
         Tg = np.zeros(self.Tg.shape[1:])
         KT, Gd, Fb = self._guard_series(np.hstack([G, g0[:, None]]) * d, B, 1.0 / d, Tg)
         halves = self._halvings(B, d) if n >= HALVING_STATES else np.zeros((0, n + 1, n + 1))
-        return float(h), E, halves, 1.0 / d, KT, Gd, Fb, Tg
+        return float(h), E, halves, self._modal(A), 1.0 / d, KT, Gd, Fb, Tg
+
+    def _modal(self, A):
+        """A mode's real modal basis (T, T^-1, L's band: :func:`~aeroelastic.solvers.modal_basis.modal_basis`) for
+        its switches' states (:func:`modal_state`), in a system of at least HALVING_STATES states, or None: a
+        smaller system's whole step's series costs less than the eigensolve, and a defective or ill-conditioned
+        mode (cond(T) > MODAL_CONDITION) keeps the halving tables. Only a switch's state is made there: the
+        steps stay in the physical basis, whose loop a basis would slow for every system (each step's call
+        passing its arrays)."""
+        if self.n < HALVING_STATES:
+            return None
+        basis = modal_basis(A)
+        return None if basis is None else basis[:3]
+
+    def switch_arrays(self):
+        """The arrays :func:`state_at` reads (``halves`` of :func:`run`): the halving tables (HalfT, half_gam, KH)
+        and the modal bases (TT = T', TiT = T^-T, band, zc = T^-1 c, KM), by mode."""
+        return self.HalfT, self.half_gam, self.KH, self.TT, self.TiT, self.band, self.zc, self.KM
 
     @staticmethod
     def _halvings(B, d):
@@ -1496,7 +1560,7 @@ class Propagator:
                  tab.g0, tab.GA, tab.Gc, tab.Gd, tab.Fb, tab.inv_d, tab.Tg, tab.KT, tab.settleT, tab.has_settle, trans,
                  tab.look, tab.ng, self.chatter, out_t, out_y, *ev, counters, fallen, self._W, self._work, code, n_out,
                  n_ev, n_fallen, tab.ST, tab.S0, tab.Tp, tab.KP, tab.TB, tab.turning, peak, keep,
-                 (tab.HalfT, tab.half_gam, tab.KH))
+                 tab.switch_arrays())
             again, grow = [], False
             for b in active:
                 made[b] += n_ev[b]
