@@ -226,3 +226,33 @@ def test_boundary_points_in_a_batch_equal_the_points_alone():
     assert not sweep.results[3].ok and "no-such-case" in sweep.results[3].error["message"]
     with pytest.raises(ParameterError, match="func.batch"):
         run_sweep(len, [{}], engine="serial", progress=False, batch=2)
+
+
+def test_a_batchs_records_through_many_small_buffers_are_its_records_in_one_call_to_the_bit(bridge):
+    # Fig. 2 (175 ft/s) from six pitches, four members stopped at 30 s (226 to 244 samples) and two run to
+    # 300 s (about 2 500): in buffers of 16 rows each member returns from the compiled loop 14 to 157 times;
+    # while most of them go on, the loop writes into new buffers and their rows are read where they are; once
+    # only the two long ones go on (a third of the batch), theirs are copied out and the buffers reused.
+    # Stepped member by member (no matrix-matrix product, whose sums could depend on which members share a
+    # step), every member's samples, switches, mode and end are those of the same batch in buffers that hold
+    # each record whole, to the bit: a return from the loop and the restart from where it stopped change no
+    # arithmetic, only where the rows are kept
+    from aeroelastic.solvers.exact import mode_tables
+
+    case, system = bridge
+    system = system.at(speed=175.0)
+    bounds = (np.zeros((0, system.n_states)), np.zeros(0))
+    table = mode_tables(system, bounds, span=300.0)
+    starts = [system.initial_state({"alpha": np.radians(a)}) for a in (0.05, 0.1, 0.15, 1.0, 2.0, 4.0)]
+    ends = [30.0, 300.0, 30.0, 30.0, 300.0, 30.0]
+    requests = [(0.0, y, system.initial_mode(0.0, y), t_end, ()) for y, t_end in zip(starts, ends)]
+    prop = Propagator(system, bounds, span=300.0, table=table, gemm=False)
+    whole = prop.run_batch(requests, capacity=1 << 14)
+    pieces = prop.run_batch(requests, capacity=16)
+    assert [len(r.t) > 100 * 16 for r in whole] == [t_end > 30.0 for t_end in ends]
+    assert min(len(r.t) for r in whole) > 14 * 16 and max(len(r.t) for r in whole) < 1 << 14
+    for a, b in zip(whole, pieces):
+        assert a.t.tobytes() == b.t.tobytes() and a.y.tobytes() == b.y.tobytes()
+        assert (a.key, a.outcome) == (b.key, b.outcome) and len(a.instants) == len(b.instants) > 0
+        for name in ("t", "slot", "before", "after", "first"):
+            assert getattr(a.instants, name).tobytes() == getattr(b.instants, name).tobytes()

@@ -1568,13 +1568,11 @@ class Propagator:
                     # past the caller's limit on switches (at most cap_ev more than it): stopped where it is, for
                     # the caller to count the instants and raise at the one that passed it
                     code[b] = DONE
-                # the buffers' rows of a member that goes on are copied (the next call writes over them); of one
-                # that ends, read where they are by its Run's concatenation, their one copy
-                take = np.copy if code[b] in (OUT_FULL, EVENTS_FULL) else np.asarray
-                ts[b].append(take(out_t[b, :n_out[b]]))
-                ys[b].append(take(out_y[b, :n_out[b]]))
+                # the buffers' rows are read where they are by the member's Run's concatenation, their one copy
+                ts[b].append(out_t[b, :n_out[b]])
+                ys[b].append(out_y[b, :n_out[b]])
                 if n_ev[b]:  # as arrays: a tuple a switch kept the garbage collector busy (Instants)
-                    chunks[b].append([take(e[b, :n_ev[b]]) for e in ev])
+                    chunks[b].append([e[b, :n_ev[b]] for e in ev])
                 if code[b] in (OUT_FULL, EVENTS_FULL):
                     grow |= code[b] == OUT_FULL and n_out[b] < capacity // 2  # many requested times in a step
                     again.append(b)
@@ -1591,9 +1589,22 @@ class Propagator:
                     results[b] = Run(np.concatenate(ts[b]), np.vstack(ys[b]), Instants.join(chunks[b], tab.keys),
                                      tab.keys[M[b]],
                                      _OUTCOMES[int(code[b])], slots, *self._peaks(peak[b], keep_from))
-            if grow:
-                capacity *= 2
-                out_t, out_y = np.zeros((B, capacity)), np.zeros((B, capacity, n))
+            if 2 * len(again) >= B:
+                # most members go on: the next call writes into new buffers (the loop writes a member's rows
+                # from the first on and reads none back) and these stay where they are, not copied out first
+                # and then again by the concatenation (a 48-state summary's 2 000 samples, 0.8 MB a history)
+                capacity *= 2 if grow else 1
+                out_t, out_y = np.empty((B, capacity)), np.empty((B, capacity, n))
+                ev = [np.empty((B, cap_ev)), *(np.empty((B, cap_ev), dtype=np.int64) for _ in range(4))]
+            else:
+                # a few go on: their rows copied out and the buffers reused, which a view would keep whole
+                for b in again:
+                    ts[b][-1], ys[b][-1] = ts[b][-1].copy(), ys[b][-1].copy()
+                    if n_ev[b]:
+                        chunks[b][-1] = [e.copy() for e in chunks[b][-1]]
+                if grow:
+                    capacity *= 2
+                    out_t, out_y = np.zeros((B, capacity)), np.zeros((B, capacity, n))
             active = np.array(again, dtype=np.int64)
         return results
 

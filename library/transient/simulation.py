@@ -576,8 +576,11 @@ class _Member:
             self.ts.append(t_seg[t_seg <= exc.t])
             self.ys.append(y_seg[t_seg <= exc.t])
             raise
-        self.ts.append(t_seg)
-        self.ys.append(y_seg)
+        if self._whole(seg, t_seg):
+            self.ts, self.ys = [seg.t], [seg.y]
+        else:
+            self.ts.append(t_seg)
+            self.ys.append(y_seg)
         t, y = float(seg.t[-1]), seg.y[-1].copy()
         self.t, self.y = t, y
         if seg.key is not None:
@@ -597,6 +600,13 @@ class _Member:
             return
         self.key, self.y = _resolve(system, self.key, seg.slots, t, y, events, self.chatter)
         self.switched(t)
+
+    def _whole(self, seg, t_seg):
+        """Whether the run's record so far is its start alone, and ``seg`` (its arrays its own, not views) starts
+        there, to the bit, and is kept whole: the record is then the segment's arrays as they are, instead of
+        the start and the rest concatenated into a copy (2.3 MB a 144-state summary)."""
+        return (len(self.ts) == 1 and seg.t.base is None and seg.y.base is None and len(t_seg) == len(seg.t) - 1
+                and seg.t[:1].tobytes() == self.ts[0].tobytes() and seg.y[:1].tobytes() == self.ys[0].tobytes())
 
     def _log(self, instants):
         """Log the switches a back end resolved on its way (an :class:`~aeroelastic.solvers.instants.Instants`)
@@ -764,6 +774,7 @@ def _solution(system, ts, ys, events, status, message, backend, method, nfev, ke
             "final_mode": system.mode_names(key), "rtol": rtol, "atol": float(np.max(atol)),
             "units": system.units, "coordinates": list(coordinates), "bands": dict(bands),
             "title": system.name, "exceeded": exceeded}
-    return Solution(np.concatenate(ts), np.vstack(ys), names, events=events, status=status,
+    joined = (ts[0], ys[0]) if len(ts) == 1 else (np.concatenate(ts), np.vstack(ys))  # a run's one segment, whole
+    return Solution(*joined, names, events=events, status=status,
                     message=message, solver=backend.name + (f"/{getattr(backend, 'method', method)}" if method else ""),
                     wall_s=wall, info=info, quantities=quantities)
