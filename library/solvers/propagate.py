@@ -14,7 +14,9 @@ exponential). A guard is then the scalar polynomial ``sum_k (G W_k) s^k``
 whose root a Newton iteration, kept inside a bracket and falling back to
 bisection, finds to round-off; its derivative is exact. The state at the switch
 is the same series, summed from the nearest eighth of the step, which the
-mode's tables of Phi at h / 2, h / 4 and h / 8 reach (:func:`state_at`).
+mode's tables of Phi at h / 2, h / 4 and h / 8 reach, or in a mode with a
+well-conditioned real modal basis y = T z two products with T^-1 and T, its
+exponential exact from the eigenvalues (:func:`state_at`, :func:`modal_state`).
 
 Crossings cannot be missed between samples, whatever the step: over a step
 the guard is an exact exponential-polynomial, whose values and rates at both
