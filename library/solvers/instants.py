@@ -45,13 +45,11 @@ class Instants(Sequence):
         if not chunks:
             empty = np.empty(0, dtype=np.int64)
             return cls(np.empty(0), empty, empty, empty, empty, keys)
-        firsts, offset = [], 0
-        for chunk in chunks:
-            group = chunk[4]
-            firsts.append(np.flatnonzero(np.concatenate(([True], group[1:] != group[:-1]))) + offset)
-            offset += len(group)
-        t, slot, before, after = (np.concatenate([c[i] for c in chunks]) for i in range(4))
-        return cls(t, slot, before, after, np.concatenate(firsts), keys)
+        t, slot, before, after, group = (np.concatenate([c[i] for c in chunks]) for i in range(5))
+        new = np.empty(len(group), dtype=bool)  # an instant starts where the group changes, and at each call's start
+        new[1:] = group[1:] != group[:-1]
+        new[np.cumsum([0] + [len(c[4]) for c in chunks[:-1]])] = True
+        return cls(t, slot, before, after, np.flatnonzero(new), keys)
 
     def sizes(self):
         """The number of switches of each instant, an int array."""

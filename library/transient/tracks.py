@@ -446,8 +446,22 @@ class Track:
     def __init__(self, tracks, j):
         self.tracks, self.row = tracks, j
         self.name, self.quantity = tracks.names[j], tracks.quantities[j]
-        self.t, self.h, self.x, self.v = tracks.t, tracks.h, tracks.x[j], tracks.v[j]
-        self.c = tuple(c[j] for c in tracks.c)  # (c0, c1, c2, c3) of its pieces
+        self.t, self.h = tracks.t, tracks.h
+
+    # its rows of the Tracks' arrays, made when first read: a reading reads them of a few of its coordinates
+    # (the reference's and the sections' crossings), and its other questions of all of them at once
+    @functools.cached_property
+    def x(self):
+        return self.tracks.x[self.row]
+
+    @functools.cached_property
+    def v(self):
+        return self.tracks.v[self.row]
+
+    @functools.cached_property
+    def c(self):
+        """(c0, c1, c2, c3) of its pieces."""
+        return tuple(c[self.row] for c in self.tracks.c)
 
     def __call__(self, t, nu=0):
         """The coordinate (nu = 0), its rate (1) or its curvature (2) at the times t."""
