@@ -1546,7 +1546,7 @@ class Propagator:
         ys = [[Y[b][None, :].copy()] for b in range(B)]
         chunks = [[] for _ in range(B)]  # each member's events, a call's arrays each
         budget = [np.inf if len(s) < 6 or s[5] is None else s[5] for s in starts]
-        made = np.zeros(B, dtype=np.int64)
+        made = [0] * B  # switches so far, each member's
         cap_ev = 256
         ev = [np.zeros((B, cap_ev)), *(np.zeros((B, cap_ev), dtype=np.int64) for _ in range(4))]
         counters = np.zeros(B, dtype=np.int64)
@@ -1564,33 +1564,34 @@ class Propagator:
                  n_ev, n_fallen, tab.ST, tab.S0, tab.Tp, tab.KP, tab.TB, tab.turning, peak, keep,
                  tab.switch_arrays())
             again, grow = [], False
-            for b in active:
-                made[b] += n_ev[b]
-                if code[b] in (OUT_FULL, EVENTS_FULL) and made[b] > budget[b]:
+            # each member's return read as Python numbers, once: a numpy scalar an access made it 11 us, now 7.5
+            for b, c, rows, events in zip(active.tolist(), code[active].tolist(), n_out[active].tolist(),
+                                          n_ev[active].tolist()):
+                made[b] += events
+                if c in (OUT_FULL, EVENTS_FULL) and made[b] > budget[b]:
                     # past the caller's limit on switches (at most cap_ev more than it): stopped where it is, for
                     # the caller to count the instants and raise at the one that passed it
-                    code[b] = DONE
+                    c = code[b] = DONE
                 # the buffers' rows are read where they are by the member's Run's concatenation, their one copy
-                ts[b].append(out_t[b, :n_out[b]])
-                ys[b].append(out_y[b, :n_out[b]])
-                if n_ev[b]:  # as arrays: a tuple a switch kept the garbage collector busy (Instants)
-                    chunks[b].append([e[b, :n_ev[b]] for e in ev])
-                if code[b] in (OUT_FULL, EVENTS_FULL):
-                    grow |= code[b] == OUT_FULL and n_out[b] < capacity // 2  # many requested times in a step
+                ts[b].append(out_t[b, :rows])
+                ys[b].append(out_y[b, :rows])
+                if events:  # as arrays: a tuple a switch kept the garbage collector busy (Instants)
+                    chunks[b].append([e[b, :events] for e in ev])
+                if c in (OUT_FULL, EVENTS_FULL):
+                    grow |= c == OUT_FULL and rows < capacity // 2  # many requested times in a step
                     again.append(b)
-                elif code[b] == NO_SERIES:
+                elif c == NO_SERIES:
                     results[b] = SolverError(
                         f"the exact solver's series did not converge at t = {t[b]:.9g} in mode "
                         f"{tab.system.mode_names(tab.keys[M[b]])}: the sampling step is too long for this mode's "
                         "matrix; give a smaller max_step", t=float(t[b]))
                 else:
-                    slots = fallen[b, :n_fallen[b]].copy() if code[b] in (SWITCH, EXCEEDED) else None
+                    slots = fallen[b, :n_fallen[b]].copy() if c in (SWITCH, EXCEEDED) else None
                     if keep_from is not None and ts[b][-1][-1:].tolist() != [t[b]]:  # a switch before keep_from
                         ts[b].append(t[b:b + 1].copy())
                         ys[b].append(Y[b][None, :].copy())
                     results[b] = Run(np.concatenate(ts[b]), np.vstack(ys[b]), Instants.join(chunks[b], tab.keys),
-                                     tab.keys[M[b]],
-                                     _OUTCOMES[int(code[b])], slots, *self._peaks(peak[b], keep_from))
+                                     tab.keys[M[b]], _OUTCOMES[c], slots, *self._peaks(peak[b], keep_from))
             if 2 * len(again) >= B:
                 # most members go on: the next call writes into new buffers (the loop writes a member's rows
                 # from the first on and reads none back) and these stay where they are, not copied out first
