@@ -96,6 +96,15 @@ SERIES_GROWTH = 100.0
 #: Taylor terms of a guard over a step evaluated exactly in the bound of its fourth derivative (the rest bounded in
 #: norm): a fifth to a half of a stiff step's series
 LEADING = 20
+#: Blocks of rows (one row per guard slot) of what :func:`screen` reads at a batch member's state from the batch's
+#: matrix product (:meth:`ModeTable.screen_rows`): values, rates, three derivative rows and the Taylor terms 4 to
+#: LEADING - 1. At 144 states the screening reaches those terms at nearly every step (its norm bounds are far too
+#: wide for the lag states' decays), and summed one member at a time they cost more than the step's own product
+SCREEN_BLOCKS = 5 + LEADING - 4
+#: Smallest system whose batch products carry those Taylor terms: below, the screening needs them at few steps and
+#: the product's extra columns cost more than they save. Measured on the stabilator's 64-history summary batch: 48
+#: states 8.1 -> 9.3 ms a history with them, 144 states 34.6 -> 27.0 ms (one process, alternating, at load 1)
+SCREEN_TERMS_STATES = 100
 #: A turn of a coordinate is refined on the trajectory when its Hermite cubic's extremum comes within the smaller
 #: of its fourth-derivative bound (M w^4 / 384, :func:`turning_peaks`) and this fraction of the window's range so far
 #: of that range's side: the norm bound alone passed nearly every turn (1 900 a 48-state history against 1 050);
@@ -138,6 +147,36 @@ def assign(out, x):
     """out[:] = x; in numba a loop, as numba's slice assignment checks shapes and overlap at every call (with
     the products' own, 0.7 ms of Fig. 2's 3.2 ms step loop)."""
     out[:] = x
+
+
+def take_row(M, r, out):
+    """out[:] = M[r] (a view of the row is not made: see :func:`run_gemm`)."""
+    out[:] = M[r]
+
+
+def _take_row_loops(M, r, out):
+    for i in range(out.shape[0]):
+        out[i] = M[r, i]
+
+
+def put_row(M, r, x):
+    """M[r] = x."""
+    M[r] = x
+
+
+def _put_row_loops(M, r, x):
+    for i in range(x.shape[0]):
+        M[r, i] = x[i]
+
+
+def copy_row(M, r, out, q):
+    """out[q] = M[r]."""
+    out[q] = M[r]
+
+
+def _copy_row_loops(M, r, out, q):
+    for i in range(out.shape[1]):
+        out[q, i] = M[r, i]
 
 
 def _assign_loops(out, x):
@@ -305,13 +344,22 @@ def first_root(a, K, first, end, tol, at_end, stack):
     return 2.0  # 400 pieces without a decision: the guard hugs its surface (a graze within round-off)
 
 def guard_series(Tg, m, j, K, y, a):
-    """a[k] = the k-th Taylor coefficient in s of guard j over a step of mode m from y (ModeTable._guard_series)."""
+    """a[k] = the k-th Taylor coefficient in s of guard j over a step of mode m from y (ModeTable._guard_series),
+    for k < K. The rows are held term-fastest, Tg[m, j, i, k]: each coefficient is summed over the states in
+    their order as a dot product would, but the K sums advance together, one state at a time, where K dot
+    products one after another wait on each addition (latency-bound: 2.7 -> 1.0 us at 144 states, K = 37)."""
+    _series_terms(Tg, m, j, 0, K, y, a)
+
+
+def _series_terms(Tg, m, j, first, last, y, a):
+    """a[k] = Tg[m, j, n, k] + sum_i Tg[m, j, i, k] y[i] for first <= k < last (see :func:`guard_series`)."""
     n = y.shape[0]
-    for k in range(K):
-        acc = Tg[m, j, k, n]
-        for i in range(n):
-            acc += Tg[m, j, k, i] * y[i]
-        a[k] = acc
+    for k in range(first, last):
+        a[k] = Tg[m, j, n, k]
+    for i in range(n):
+        yi = y[i]
+        for k in range(first, last):
+            a[k] += Tg[m, j, i, k] * yi
 
 def derivative(Gd, m, j, k, y):
     """Row k of guard j's derivative rows in mode m (ModeTable._guard_series) at y."""
@@ -322,11 +370,15 @@ def derivative(Gd, m, j, k, y):
     return acc
 
 def evaluate(W, K, s, out):
-    for i in range(W.shape[1]):
-        acc = 0.0
-        for k in range(K - 1, -1, -1):
-            acc = acc * s + W[k, i]
-        out[i] = acc
+    """out = sum_k W[k] s^k (k < K) by Horner's rule for every state at once: each state's sum in the order of
+    its own Horner loop, the states advancing together (independent, so the loop vectorizes where one state's
+    recurrence at a time waits on each multiply-add)."""
+    n = W.shape[1]
+    for i in range(n):
+        out[i] = 0.0
+    for k in range(K - 1, -1, -1):
+        for i in range(n):
+            out[i] = out[i] * s + W[k, i]
 
 def _pair_gamma(a, w, tau):
     """(p, q) of a 2 x 2 block's Gamma(tau) = (e^(lambda tau) - 1) / lambda = p + i q, lambda = a + i w (w != 0):
@@ -437,16 +489,18 @@ def violated(m, y, AT, c, G, g0, GA, Gc, look, ng, r, g, d1, d2, out):
             count += 1
     return count
 
-def emit(out_t, out_y, n_out, t, y, peak, keep_from):
-    """Output row n_out = (t, y) unless t < keep_from, the magnitudes of y into ``peak[:n]`` when it has
-    entries (else it is empty); the number of rows."""
+def emit(out_t, out_y, row, n_out, t, y, peak, keep_from):
+    """Output row n_out of member ``row``'s buffers = (t, y) (out_t[row, n_out], out_y[row, n_out]: a batch's
+    buffers indexed, not viewed, see :func:`run_gemm`) unless t < keep_from, the magnitudes of y into
+    ``peak[:n]`` when it has entries (else it is empty); the number of rows."""
     if peak.shape[0]:
         for i in range(y.shape[0]):
             peak[i] = max(peak[i], abs(y[i]))
     if t < keep_from:
         return n_out
-    out_t[n_out] = t
-    assign(out_y[n_out], y)
+    out_t[row, n_out] = t
+    for i in range(y.shape[0]):
+        out_y[row, n_out, i] = y[i]
     return n_out + 1
 
 def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, keep_from):
@@ -525,12 +579,13 @@ def _extend(peak, i, value):
         peak[2 * n + i] = value
 
 
-def screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, watch, v, given):
+def screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, watch, v, given, terms):
     """The guards of mode m that can fall within the step from y (values g, rates dg) to the step's end (gn,
     dgn) into ``watch``; their number. ``on`` marks the guards that start on their surface, rising. With
     ``given``, the guards' values, rates and derivative rows at y are read from ``v`` (one row of
     :func:`run_gemm`'s ``Y ST + S0``, :meth:`ModeTable.screen_rows`), else made from y; the Taylor terms
-    are made from y either way (few steps need them: a product for every step costs more than on those)."""
+    are made from y either way (few steps need them: a product for every step costs more than on those), into
+    ``terms`` (scratch of MAX_TERMS)."""
     n, nslot = y.shape[0], g.shape[0]
     n_watch = 0
     size = -1.0
@@ -564,11 +619,14 @@ def screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, 
                     # the fourth derivative from the guard's own first LEADING Taylor terms, and a norm bound
                     # of the rest (a stiff mode at a long step, where the bounds above are far too wide)
                     top = Fb[m, j, 4] * size + Fb[m, j, 5] * inv_d[m, n]
-                    for k in range(4, min(int(KT[m]), LEADING)):
-                        acc = Tg[m, j, k, n]
-                        for i in range(n):
-                            acc += Tg[m, j, k, i] * y[i]
-                        top += k * (k - 1) * (k - 2) * (k - 3) * abs(acc)
+                    leading = min(int(KT[m]), LEADING)
+                    if given and v.shape[0] > 5 * nslot:  # read from v, as the derivatives are
+                        for k in range(4, leading):
+                            terms[k] = v[(k + 1) * nslot + j]
+                    else:
+                        _series_terms(Tg, m, j, 4, leading, y, terms)
+                    for k in range(4, leading):
+                        top += k * (k - 1) * (k - 2) * (k - 3) * abs(terms[k])
                     suspect = low - top * frac ** 4 / 384.0 <= -tol
         if suspect:
             watch[n_watch] = j
@@ -624,14 +682,14 @@ def _requested_outputs(t, t_next, h, t_out, i_out, ATm, cm, y, W, K, scratch, ou
     NO_SERIES for :func:`run` to hand back, else -1."""
     while i_out < t_out.shape[0] and t_out[i_out] < t_next:
         if t_out[i_out] > t:
-            if n_out >= out_t.shape[0]:
+            if n_out >= out_t.shape[1]:
                 return OUT_FULL, i_out, n_out, K
             if K == 0:
                 K = series(ATm, cm, y, h, W, scratch)
                 if K == 0:
                     return NO_SERIES, i_out, n_out, K
             evaluate(W, K, (t_out[i_out] - t) / h, scratch)
-            n_out = emit(out_t, out_y, n_out, t_out[i_out], scratch, peak, keep_from)
+            n_out = emit(out_t, out_y, 0, n_out, t_out[i_out], scratch, peak, keep_from)
         i_out += 1
     return -1, i_out, n_out, K
 
@@ -711,11 +769,10 @@ def _bounces_below_tolerance(y, g, rate, second, chatter, ng):
 def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle,
         trans, look, ng, chatter, out_t, out_y, ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work, fresh, rejoin,
         Tp, KP, TB, pidx, peak, keep_from, halves):
-    """Step from (t, y) in mode m to t_end. y is updated in place; returns
-    (code, t, m, i_out, n_out, n_ev, n_fallen).
+    """Step from (t, y) in mode m to t_end, y in place; (code, t, m, i_out, n_out, n_ev, n_fallen).
 
-    Outputs: every step's end when ``every``, else the times t_out[i_out:],
-    plus every switching point (the state before the switch) and the end.
+    Outputs: every step's end when ``every``, else the times t_out[i_out:], plus every switching point (the
+    state before the switch) and the end, into out_t[0] and out_y[0] (a batch's buffers of a member, [b:b + 1]).
     Events: (time, guard slot, mode before, after, resolution number from
     counters[0], which counts the switching instants).
     On SWITCH the caller resolves ``fallen[:n_fallen]`` at (t, y) in mode m;
@@ -739,7 +796,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
     n = y.shape[0]
     nslot = G.shape[1]
     n_out, n_ev = 0, 0
-    cap_out, cap_ev = out_t.shape[0], ev_t.shape[0]
+    cap_out, cap_ev = out_t.shape[1], ev_t.shape[0]
     y_new, y_sw, scratch = work[0, :n], work[1, :n], work[2, :n]
     g, gn, dg, dgn = work[4, :nslot], work[5, :nslot], work[6, :nslot], work[7, :nslot]
     root = work[10, :nslot]
@@ -749,11 +806,13 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
     on = np.zeros(nslot, dtype=np.bool_)
     watch = np.zeros(nslot, dtype=np.int64)
     crossed = np.zeros(nslot, dtype=np.int64)
-    _guards_at_start(G[m], g0[m], GA[m], Gc[m], y, g, dg, on, fresh)
+    # the mode's rows, taken again only when it switches: taking a row of a table makes an array view, which
+    # costs two atomic reference counts, as much as a plain step's own product at 6 states
+    Gm, g0m, GAm, Gcm, PhiTm, gamm = G[m], g0[m], GA[m], Gc[m], PhiT[m], gam[m]
+    _guards_at_start(Gm, g0m, GAm, Gcm, y, g, dg, on, fresh)
     while True:
         if t >= t_end:
             return DONE, t, m, i_out, n_out, n_ev, 0
-        Gm, g0m, GAm, Gcm = G[m], g0[m], GA[m], Gc[m]
         h = H[m]
         last = t + h >= t_end
         frac = (t_end - t) / h if last else 1.0
@@ -764,14 +823,14 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
                 return NO_SERIES, t, m, i_out, n_out, n_ev, 0
             evaluate(W, K, frac, y_new)
         else:
-            affine_t(PhiT[m], y, gam[m], y_new)
+            affine_t(PhiTm, y, gamm, y_new)
         affine(Gm, y_new, g0m, gn)
         affine(GAm, y_new, Gcm, dgn)
         # which guards can fall within the step: a sign change; or samples both positive (or a guard that
         # started on its surface, as p(s) / s), whose Hermite cubic over the step, widened by a bound of its
         # fourth derivative over the step (ModeTable._guard_series), reaches -tol. The bound is first the
         # coarse one (from the state's size), then the one from the derivatives at the step's start.
-        n_watch = screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, watch, root, False)
+        n_watch = screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, watch, root, False, a)
         s_first = 2.0
         if n_watch:
             if int(KT[m]) <= 0 and K == 0:  # no series of the guards' own: the state's
@@ -794,9 +853,10 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
             assign(y, y_new)
             assign(g, gn)
             assign(dg, dgn)
-            on[:] = False
+            for j in range(nslot):
+                on[j] = False
             if every or last or (i_out < t_out.shape[0] and t_out[i_out] == t):
-                n_out = emit(out_t, out_y, n_out, t, y, peak, -np.inf if last else keep_from)
+                n_out = emit(out_t, out_y, 0, n_out, t, y, peak, -np.inf if last else keep_from)
                 if not every and i_out < t_out.shape[0] and t_out[i_out] == t:
                     i_out += 1
             if last:
@@ -813,7 +873,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
         n_fallen = _fallen_at(s_first, watch, n_watch, root, fallen)
         t = t_next
         y[:] = y_sw
-        n_out = emit(out_t, out_y, n_out, t, y, peak, keep_from)
+        n_out = emit(out_t, out_y, 0, n_out, t, y, peak, keep_from)
         code, mode, n_next = _resolve(t, m, y_sw, fallen, n_fallen, crossed, trans, settleT, has_settle, AT, c, G, g0,
                                       GA, Gc, look, ng, chatter, work, ev_t, ev_slot, ev_from, ev_to, ev_group, n_ev,
                                       counters[0])
@@ -824,7 +884,8 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
         y[:] = y_sw
         if n_ev + 2 * ng + 2 > cap_ev:
             return EVENTS_FULL, t, m, i_out, n_out, n_ev, 0
-        _guards_at_start(G[m], g0[m], GA[m], Gc[m], y, g, dg, on, True)
+        Gm, g0m, GAm, Gcm, PhiTm, gamm = G[m], g0[m], GA[m], Gc[m], PhiT[m], gam[m]
+        _guards_at_start(Gm, g0m, GAm, Gcm, y, g, dg, on, True)
 
 
 
@@ -844,9 +905,9 @@ def run_batch(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, ga
     into peak[b] (:func:`emit`). (ST, S0: :func:`run_gemm`'s, not read here.)"""
     for b in members:
         res = run(t[b], t_end[b], Y[b], M[b], t_out[b, :n_t_out[b]], i_out[b], every[b], H, PhiT, gam, AT, c, G,
-                  g0, GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t[b], out_y[b], ev_t[b], ev_slot[b],
-                  ev_from[b], ev_to[b], ev_group[b], counters[b:b + 1], fallen[b], W, work, True, False, Tp, KP, TB,
-                  pidx, peak[b], keep_from[b], halves)
+                  g0, GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t[b:b + 1],
+                  out_y[b:b + 1], ev_t[b], ev_slot[b], ev_from[b], ev_to[b], ev_group[b], counters[b:b + 1], fallen[b],
+                  W, work, True, False, Tp, KP, TB, pidx, peak[b], keep_from[b], halves)
         code[b], t[b], M[b], i_out[b], n_out[b], n_ev[b], n_fallen[b] = res
 
 
@@ -859,9 +920,9 @@ def alone(b, fresh, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, 
     events appended to those of this call."""
     o, e = n_out[b], n_ev[b]
     res = run(t[b], t_end[b], Y[b], M[b], t_out[b, :n_t_out[b]], i_out[b], every[b], H, PhiT, gam, AT, c, G, g0, GA,
-              Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t[b, o:], out_y[b, o:],
-              ev_t[b, e:], ev_slot[b, e:], ev_from[b, e:], ev_to[b, e:], ev_group[b, e:], counters[b:b + 1],
-              fallen[b], W, work, fresh, True, Tp, KP, TB, pidx, peak[b], keep_from[b], halves)
+              Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t[b:b + 1, o:],
+              out_y[b:b + 1, o:], ev_t[b, e:], ev_slot[b, e:], ev_from[b, e:], ev_to[b, e:], ev_group[b, e:],
+              counters[b:b + 1], fallen[b], W, work, fresh, True, Tp, KP, TB, pidx, peak[b], keep_from[b], halves)
     state, t[b], M[b], i_out[b] = res[0], res[1], res[2], res[3]
     n_out[b], n_ev[b], n_fallen[b] = o + res[4], e + res[5], res[6]
     if state == REJOIN:
@@ -886,8 +947,12 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
     own run, and rejoins at the end of its first step that crosses nothing
     again. A member's arithmetic is its own run's but for the order of the
     sums in the products: the same answers to the propagator's round-off."""
-    n, nslot = Y.shape[1], G.shape[1]
-    V = np.zeros((Y.shape[0], S0.shape[1]))  # each member's Y ST + S0 at its state
+    n, nslot, ns = Y.shape[1], G.shape[1], S0.shape[1]
+    V = np.zeros((Y.shape[0], ns))  # each member's Y ST + S0 at its state
+    # a member's rows are copied into these (and their parts viewed once here): a view of a row per use, as Y[b],
+    # costs two atomic reference counts, which came to a third of the 48-state batch's step loop
+    y_b, y_n, v_b, u_n = np.empty(n), np.empty(n), np.empty(ns), np.empty(ns)
+    g_b, dg_b, g_n, dg_n = v_b[:nslot], v_b[nslot:2 * nslot], u_n[:nslot], u_n[nslot:2 * nslot]
     off = np.zeros(nslot, dtype=np.bool_)
     watch = np.zeros(nslot, dtype=np.int64)
     pool = np.zeros(len(members), dtype=np.int64)
@@ -925,30 +990,34 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
             k = start[m + 1] - start[m]
             if k == 0:
                 continue
-            h = H[m]
+            h, g0m = H[m], g0[m]
             X = np.empty((k, n))
             for r in range(k):
-                X[r, :] = Y[order[start[m] + r]]
+                copy_row(Y, order[start[m] + r], X, r)
             Z = np.dot(X, PhiT[m])
             Z += gam[m]
             U = np.dot(Z, ST[m])
             U += S0[m]
             for r in range(k):
                 b = order[start[m] + r]
-                y_new, u = Z[r], U[r]
                 ok = t[b] + h < t_end[b] and n_out[b] + 1 < out_t.shape[1]
                 if ok and not every[b]:
                     ok = i_out[b] >= n_t_out[b] or t_out[b, i_out[b]] > t[b] + h
                 if ok:
-                    ok = screen(m, Y[b], V[b, :nslot], u[:nslot], V[b, nslot:2 * nslot], u[nslot:2 * nslot], off,
-                                False, 1.0, h, g0[m], Gd, Fb, inv_d, Tg, KT, watch, V[b], True) == 0
+                    take_row(Y, b, y_b)
+                    take_row(V, b, v_b)
+                    take_row(U, r, u_n)
+                    ok = screen(m, y_b, g_b, g_n, dg_b, dg_n, off, False, 1.0, h, g0m, Gd, Fb, inv_d, Tg, KT, watch,
+                                v_b, True, a) == 0
                 if ok:
-                    turning_peaks(Tp, KP, TB, inv_d, pidx, m, Y[b], y_new, 1.0, h, peak[b], a, a2, t[b], keep_from[b])
+                    take_row(Z, r, y_n)
+                    peak_b = peak[b]
+                    turning_peaks(Tp, KP, TB, inv_d, pidx, m, y_b, y_n, 1.0, h, peak_b, a, a2, t[b], keep_from[b])
                     t[b] = t[b] + h
-                    Y[b, :] = y_new
-                    V[b, :] = u
+                    put_row(Y, b, y_n)
+                    put_row(V, b, u_n)
                     if every[b]:
-                        n_out[b] = emit(out_t[b], out_y[b], n_out[b], t[b], y_new, peak[b], keep_from[b])
+                        n_out[b] = emit(out_t, out_y, b, n_out[b], t[b], y_n, peak_b, keep_from[b])
                 elif alone(b, False, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0,
                            GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y,
                            ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work, code, n_out,
@@ -964,8 +1033,9 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
 
 _KERNELS = {}
 #: The functions every step calls, inlined with the matrix-vector products: a plain step of Fig. 2 (6 states, two
-#: guards) 0.39 -> 0.24 us, its kernel 4.2 -> 3.0 ms (435 switches in 600 s), identical to the bit
-_INLINED = (hermite, emit, screen)
+#: guards) 0.39 -> 0.24 us, its kernel 4.2 -> 3.0 ms (435 switches in 600 s), identical to the bit; and the sums
+#: of a guard's Taylor terms, which screen and guard_series share
+_INLINED = (hermite, emit, screen, _series_terms, poly, falling_root, guard_series, _extend, turning_peaks)
 _REGISTERED = []  # the module's functions made numba's overloads (once a process)
 
 
@@ -1000,9 +1070,13 @@ def _register():
     implement(affine_t, _affine_t_loops, True)
     implement(product_t, _product_t_loops, True)
     implement(assign, _assign_loops, True)
-    for func in (series, coefficients, poly, falling_root, hermite, first_root, guard_series, derivative, evaluate,
-                 _pair_gamma, modal_state, state_at, violated, emit, turning_peaks, _extend, screen, _guards_at_start,
-                 _first_crossing, _requested_outputs, _fallen_at, _resolve, _bounces_below_tolerance, run, alone):
+    implement(take_row, _take_row_loops, True)
+    implement(put_row, _put_row_loops, True)
+    implement(copy_row, _copy_row_loops, True)
+    for func in (series, coefficients, poly, falling_root, hermite, first_root, guard_series, _series_terms,
+                 derivative, evaluate, _pair_gamma, modal_state, state_at, violated, emit, turning_peaks, _extend,
+                 screen, _guards_at_start, _first_crossing, _requested_outputs, _fallen_at, _resolve,
+                 _bounces_below_tolerance, run, alone):
         implement(func, func, func in _INLINED)
 
 
@@ -1061,6 +1135,7 @@ class ModeTable:
         pairs = [(names.index(q), names.index(q + "_dot")) for q in system.coordinates if q + "_dot" in names]
         self.turning = np.array(pairs if sampling == "motion" else [], dtype=np.int64).reshape(-1, 2)
         self._lock = threading.Lock()
+        self.screen_blocks = SCREEN_BLOCKS if self.n >= SCREEN_TERMS_STATES else 5
         self._allocate(capacity)
 
     @property
@@ -1072,8 +1147,9 @@ class ModeTable:
         n, ns = self.n, self.nslot
         shapes = {"H": (), "look": (), "PhiT": (n, n), "gam": (n,), "AT": (n, n), "c": (n,), "G": (ns, n),
                   "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "Gd": (ns, 3, n + 1), "Fb": (ns, 6), "inv_d": (n + 1,),
-                  "Tg": (ns, MAX_TERMS, n + 1), "KT": (), "settleT": (n, n), "ST": (n, 5 * ns), "S0": (5 * ns,),
-                  "Tp": (len(self.turning), MAX_TERMS, n + 1), "KP": (), "TB": (len(self.turning), 2),
+                  "Tg": (ns, n + 1, MAX_TERMS), "KT": (), "settleT": (n, n), "ST": (n, self.screen_blocks * ns),
+                  "S0": (self.screen_blocks * ns,),
+                  "Tp": (len(self.turning), n + 1, MAX_TERMS), "KP": (), "TB": (len(self.turning), 2),
                   "HalfT": (HALVINGS, n, n), "half_gam": (HALVINGS, n), "KH": (),
                   "TT": (n, n), "TiT": (n, n), "band": (3, n), "zc": (n,), "KM": ()}
         old = getattr(self, "H", None)
@@ -1191,10 +1267,11 @@ class ModeTable:
         if not (np.isfinite(d).all() and (d > 0).all() and np.isfinite(B).all()):
             B, d = aug * h, np.ones(n + 1)
         E = scipy.linalg.expm(B) * d[:, None] / d[None, :]
-        Tg = np.zeros(self.Tg.shape[1:])
+        Tg = np.zeros((len(G), MAX_TERMS, n + 1))
         KT, Gd, Fb = self._guard_series(np.hstack([G, g0[:, None]]) * d, B, 1.0 / d, Tg)
         halves = self._halvings(B, d) if n >= HALVING_STATES else np.zeros((0, n + 1, n + 1))
-        return float(h), E, halves, self._modal(A), 1.0 / d, KT, Gd, Fb, Tg
+        # the rows term-fastest (guard_series)
+        return float(h), E, halves, self._modal(A), 1.0 / d, KT, Gd, Fb, Tg.transpose(0, 2, 1)
 
     def _modal(self, A):
         """A mode's real modal basis (T, T^-1, L's band: :func:`~aeroelastic.solvers.modal_basis.modal_basis`) for
@@ -1238,15 +1315,18 @@ class ModeTable:
         aug = np.zeros((n + 1, n + 1))
         aug[:n, :n], aug[:n, n] = self.AT[m].T, self.c[m]
         B = aug * self.H[m] * d[None, :] / d[:, None]
-        K, _, bounds = self._guard_series(np.eye(n + 1)[self.turning[:, 0]] * d, B, self.inv_d[m], self.Tp[m])
-        self.KP[m], self.TB[m] = K, bounds[:, :2]
+        rows = np.zeros((len(self.turning), MAX_TERMS, n + 1))
+        K, _, bounds = self._guard_series(np.eye(n + 1)[self.turning[:, 0]] * d, B, self.inv_d[m], rows)
+        self.Tp[m], self.KP[m], self.TB[m] = rows.transpose(0, 2, 1), K, bounds[:, :2]  # term-fastest
 
     def screen_rows(self, m):
         """The rows (each applied to (y, 1)) of what :func:`screen` reads of a state in mode m at every step,
-        by blocks of one row per guard slot: values, rates and the three derivative rows (``Gd``); (5 nslot,
-        n + 1)."""
+        by blocks of one row per guard slot: values, rates, the three derivative rows (``Gd``) and the Taylor
+        terms 4 to LEADING - 1 (``Tg``); (SCREEN_BLOCKS nslot, n + 1)."""
         blocks = [np.hstack([self.G[m], self.g0[m][:, None]]), np.hstack([self.GA[m], self.Gc[m][:, None]])]
         blocks += [self.Gd[m][:, k] for k in range(3)]
+        if self.screen_blocks > 5:
+            blocks += [self.Tg[m][:, :, k] for k in range(4, LEADING)]
         return np.concatenate(blocks)
 
     def _sampling_step(self, aug):
