@@ -1049,7 +1049,7 @@ def _compile(loop):
     if not _REGISTERED:
         _register()
         _REGISTERED.append(True)
-    return numba.njit(cache=True, nogil=True)(loop)
+    return numba.njit(cache=True, nogil=True, error_model="numpy")(loop)
 
 
 def _register():
@@ -1063,8 +1063,11 @@ def _register():
             return by
 
         # inline: made part of its caller by LLVM (the same arithmetic), where numba then drops the reference
-        # counting of the arrays passed (each counted in and out, atomically, at every call)
-        overload(func, jit_options={"cache": True, "forceinline": inline})(typing)
+        # counting of the arrays passed (each counted in and out, atomically, at every call). That pruning needs
+        # the caller's code after the call to be the one way out of it: numpy's error model, where a division by
+        # zero gives inf or NaN instead of raising (a path out of every loop that divides), lets it drop the 15
+        # arrays' counts of each screening of a batch member's step, 30 atomic operations
+        overload(func, jit_options={"cache": True, "forceinline": inline, "error_model": "numpy"})(typing)
 
     implement(affine, _affine_loops, True)
     implement(affine_t, _affine_t_loops, True)
