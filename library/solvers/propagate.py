@@ -517,19 +517,19 @@ def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, ke
     the trajectory's over the step (w = frac, M the bound TB[m] of the coordinate's fourth derivative in s
     over the step, from the state's size as the guards' screening bounds theirs), that margin at most half
     the peak and QUARTER of the window's range."""
-    if peak.shape[0] == 0:
-        return
     n = y0.shape[0]
+    # one way out, and KP read whatever the branch: numba then drops the reference counts of the ten arrays
+    # passed where this is inlined (returns of their own, or an array last read in one branch, kept them all)
     window = t + frac * h >= keep_from
     K = int(KP[m])
-    if K < 3:
-        if window:
-            for q in range(pidx.shape[0]):
-                peak[n + pidx[q, 0]] = np.nan
-        return
+    if peak.shape[0] == 0:  # no peaks kept: nothing to do
+        K = 0
+    elif K < 3 and window:
+        for q in range(pidx.shape[0]):
+            peak[n + pidx[q, 0]] = np.nan
     s0 = max((keep_from - t) / h, 0.0)  # where the window starts, as a fraction of the step
     size = -1.0
-    for q in range(pidx.shape[0]):
+    for q in range(pidx.shape[0] if K >= 3 else 0):
         i, r = pidx[q, 0], pidx[q, 1]
         made = window and 0.0 < s0
         if made:
