@@ -583,9 +583,10 @@ def screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, 
     """The guards of mode m that can fall within the step from y (values g, rates dg) to the step's end (gn,
     dgn) into ``watch``; their number. ``on`` marks the guards that start on their surface, rising. With
     ``given``, the guards' values, rates and derivative rows at y are read from ``v`` (one row of
-    :func:`run_gemm`'s ``Y ST + S0``, :meth:`ModeTable.screen_rows`), else made from y; the Taylor terms
-    are made from y either way (few steps need them: a product for every step costs more than on those), into
-    ``terms`` (scratch of MAX_TERMS)."""
+    :func:`run_gemm`'s ``Y ST + S0``, :meth:`ModeTable.screen_rows`), else made from y; the Taylor terms 4 to
+    LEADING - 1 too when ``v`` carries them (systems of SCREEN_TERMS_STATES and more), else made from y into
+    ``terms`` (scratch of MAX_TERMS): below that size few steps need them, and a product for every step costs
+    more than making them on those."""
     n, nslot = y.shape[0], g.shape[0]
     n_watch = 0
     size = -1.0
