@@ -1034,8 +1034,9 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
 
 _KERNELS = {}
 #: The functions every step calls, inlined with the matrix-vector products: a plain step of Fig. 2 (6 states, two
-#: guards) 0.39 -> 0.24 us, its kernel 4.2 -> 3.0 ms (435 switches in 600 s), identical to the bit; and the sums
-#: of a guard's Taylor terms, which screen and guard_series share
+#: guards) 0.39 -> 0.24 us, its kernel 4.2 -> 3.0 ms (435 switches in 600 s), identical to the bit; and those a
+#: batch member's step and a turn's refinement call (the guards' and coordinates' Taylor sums, their roots and
+#: values, the window's extension), whose arrays' reference counts numba drops only where they are inlined
 _INLINED = (hermite, emit, screen, _series_terms, poly, falling_root, guard_series, _extend, turning_peaks)
 _REGISTERED = []  # the module's functions made numba's overloads (once a process)
 
