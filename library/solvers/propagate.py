@@ -111,6 +111,13 @@ SCREEN_TERMS_STATES = 100
 #: the cubic is off by a quarter of a swing only where the swing is sampled about three times a cycle. The
 #: stabilator's amplitudes at 10 and 80 samples a cycle agree to 1.3e-12 with it
 QUARTER = 0.25
+#: A turn's root (its coordinate's rate falling through zero, :func:`turning_peaks`) is taken at the first Newton
+#: step inside its bracket shorter than this fraction of the step: Newton converges there in about 3 iterations, and
+#: ran on to 16 on average until the root was bracketed to the last bit. Only the coordinate's value at the root is
+#: kept, off the extremum by f''(s) ds^2 / 2 for a root ds away, below 1e-18 of its swing for ds <= 1e-9 (a step
+#: past quadratic convergence leaves far less): the 64 stabilator starts' peaks and amplitudes moved by at most
+#: 2.1e-16 relative (one rounding)
+SETTLED = 1e-9
 _EPS = np.finfo(float).eps
 #: Largest system whose modes' neighbours are made with them (:meth:`ModeTable._build_neighbours`): a switch into
 #: a mode not made yet is handed back to Python, measured 1.7 ms at load 8 on Fig. 2 (its fresh run 11.2 -> 7.7 ms
@@ -246,9 +253,11 @@ def poly(a, K, first, s):
         p = p * s + a[k]
     return p, dp
 
-def falling_root(a, K, first, lo, hi):
+def falling_root(a, K, first, lo, hi, settled=0.0):
     """Root of p (see poly) in [lo, hi] with p(lo) > 0 >= p(hi): Newton kept
-    in the bracket, bisection when it leaves it or stalls."""
+    in the bracket, bisection when it leaves it or stalls. With ``settled`` > 0 the first Newton step inside the
+    bracket no longer than it ends the iteration (:func:`turning_peaks`, where the root is an extremum's place
+    and only its value is kept)."""
     s = hi
     p_lo = poly(a, K, first, lo)[0]
     p_hi = poly(a, K, first, hi)[0]
@@ -264,6 +273,8 @@ def falling_root(a, K, first, lo, hi):
         nxt = s - step
         if not (lo < nxt < hi):
             nxt = 0.5 * (lo + hi)
+        elif abs(step) <= settled:
+            return nxt
         if abs(nxt - s) <= 2.0 * _EPS * max(abs(s), 1e-300) or hi - lo <= 2.0 * _EPS * hi:
             return nxt
         s = nxt
@@ -562,7 +573,7 @@ def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, ke
         sign = 1.0 if top else -1.0
         for k in range(K - 1):  # the rate's series, d/ds of the coordinate's, falling through zero
             b[k] = sign * (k + 1) * a[k + 1]
-        s = falling_root(b, K - 1, 0, 0.0, frac)
+        s = falling_root(b, K - 1, 0, 0.0, frac, SETTLED * frac)
         value = poly(a, K, 0, s)[0]
         peak[i] = max(peak[i], abs(value))
         if window and s >= s0:
