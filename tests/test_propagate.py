@@ -376,3 +376,49 @@ def test_a_bounce_off_the_surface_shorter_than_a_step_that_ends_back_on_its_side
     steps = 20.0 / (step / 100) + 20.0 / step
     per_step = 0.5 * np.spacing(20.0) + 2 * EPS * (F / k1) / (np.sqrt(k1 / m) * (F / k1 - d))
     np.testing.assert_allclose(coarse, fine, rtol=0, atol=steps * per_step + len(fine) * 2 * EPS * 2 * d / u)
+
+
+def test_a_batch_members_modal_rate_carried_through_its_steps_bounds_its_turns_fourth_derivative():
+    # The turn test of a summary batch's member (turning_peaks) widens a coordinate's cubic by a bound of its
+    # fourth derivative in s over the step from the sizes of the state's rate's blocks in the mode's modal basis,
+    # carried through the steps by each block's e^(Re lambda h), with allowances for the rounding (the steps'
+    # states' sizes at most the largest so far) and the basis' residual. Against the
+    # fourth derivative itself, from the coordinate's exact Taylor series over each step (its rows, to
+    # round-off) on 401 points of the step, over 60 steps of each of the 48-state stabilator's modes from a
+    # state of its limit cycle: never below it (a bound that fell below would skip a turn that changes a peak;
+    # the grid's spacing of 1/400 step misses a smooth maximum by a relative (1/800)^2 f6/f4 at most, far below
+    # the 1e-3 asked of the margin), and within a factor 10 of it at the median, as tight as skipping turns
+    # needs (measured 1.002 to 3.5 times it, median 1.36, over the 1 440 steps and coordinates)
+    from aeroelastic.casefiles.loader import load_case
+    from aeroelastic.solvers import exact
+    from aeroelastic.solvers import propagate as P
+
+    case = load_case("stabilator-freeplay")
+    system = case.compile()
+    start = system.simulate(0.4, case.initial, record="summary")
+    n = system.n_states
+    table = next(tab for tab in exact._TABLES[system].values() if tab.sampling == "motion")  # the summary's
+    modes = [table.build(key) for key in list(table.keys)]
+    assert len(modes) == 3  # the band and the two contacts
+    ratios = []
+    s = np.linspace(0.0, 1.0, 401)
+    for m in modes:
+        assert table.KM[m], "every mode of the stabilator has a modal basis"
+        h, K = table.H[m], int(table.KP[m])
+        Um, Ms = np.zeros((1, n)), np.zeros((1, 7))
+        y, t = start.y[-1].copy(), 0.0
+        P._modal_entry(0, m, y[None, :], t, table.inv_d, table.TiT, table.band, table.zc, table.KM, Um, Ms)
+        reach = 0.0
+        for _ in range(60):
+            reach = max(reach, np.max(np.abs(y) * table.inv_d[m, :n]))
+            for q in range(len(table.turning)):
+                a = np.empty(P.MAX_TERMS)
+                P.guard_series(table.Tp, m, q, K, y, a)
+                k = np.arange(4, K)
+                fourth = np.abs(((k * (k - 1) * (k - 2) * (k - 3) * a[4:K])[None, :] * s[:, None] ** (k - 4)).sum(1))
+                bound = P._modal_turn_bound(table.TB, m, q, Um, Ms, 0, t, h, reach)
+                assert bound >= fourth.max() * (1.0 - 1e-3), (m, q, bound, fourth.max())
+                ratios.append(bound / fourth.max())
+            P._modal_advance(0, m, table.MD, table.MG, Um, Ms)
+            y, t = table.PhiT[m].T @ y + table.gam[m], t + h
+    assert np.median(ratios) < 10.0, np.median(ratios)

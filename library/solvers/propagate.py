@@ -52,7 +52,9 @@ magnitudes and, for each coordinate with a rate state, its turning points
 between samples: where the rate changes sign over a step, the coordinate's
 extremum on its own Taylor series over the step (rows made as the guards',
 :meth:`ModeTable.turning_rows`), found as a guard's root is
-(:func:`turning_peaks`). The same turning points give such a coordinate's
+(:func:`turning_peaks`); in a batch, only where the cubic through the samples, widened by a bound of its error
+from the sizes of the state's rate in the mode's modal basis (carried through the member's steps), could
+change a peak. The same turning points give such a coordinate's
 least and largest values from ``keep_from`` on (a Run's ``span``), exact,
 which its amplitude in a summary's verdict is read from.
 
@@ -437,7 +439,7 @@ def state_at(m, y, s, h, PhiT, gam, AT, c, halves, W, scratch, out):
     stabilator's 48 and 144 states instead of 19 to 34 over the whole step. Without them (KH[m] == 0, a small
     system, where the series costs less than the tables' making) the state's series over the step evaluated
     at s."""
-    HalfT, half_gam, KH, TT, TiT, band, zc, KM = halves
+    HalfT, half_gam, KH, TT, TiT, band, zc, KM = halves[:8]
     if KM[m]:
         modal_state(TT[m], TiT[m], band[m], zc[m], y, s * h, scratch, out)
         return True
@@ -514,7 +516,7 @@ def emit(out_t, out_y, row, n_out, t, y, peak, keep_from):
         out_y[row, n_out, i] = y[i]
     return n_out + 1
 
-def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, keep_from):
+def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, keep_from, Um, Ms, row):
     """The turning points of the coordinates pidx[:, 0] over a step of mode m from y0 at t to y1 (a fraction
     frac of its step h) into ``peak`` (when it has its three entries a state, :func:`emit`'s): where a
     coordinate's rate, the state pidx[:, 1], changes sign, its extremum on the exact trajectory, a root of the
@@ -527,7 +529,11 @@ def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, ke
     extremum of the cubic through the two samples' values and rates (Hermite's) is within M w^4 / 384 of
     the trajectory's over the step (w = frac, M the bound TB[m] of the coordinate's fourth derivative in s
     over the step, from the state's size as the guards' screening bounds theirs), that margin at most half
-    the peak and QUARTER of the window's range."""
+    the peak and QUARTER of the window's range. A batch member's turn that passes is tested again with M
+    from the sizes of the state's rate's blocks in its mode's modal basis, carried through its steps
+    (``Um[row]``, ``Ms[row]``: :func:`_modal_entry`, :func:`_modal_advance`; ``row`` < 0 in a single run, which
+    has none), within a few times the cubic's actual error where the norm bound is hundreds to millions of
+    times it: a turn passed over cannot change a peak or the window's values."""
     n = y0.shape[0]
     # one way out, and KP read whatever the branch: numba then drops the reference counts of the ten arrays
     # passed where this is inlined (returns of their own, or an array last read in one branch, kept them all)
@@ -539,7 +545,7 @@ def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, ke
         for q in range(pidx.shape[0]):
             peak[n + pidx[q, 0]] = np.nan
     s0 = max((keep_from - t) / h, 0.0)  # where the window starts, as a fraction of the step
-    size = -1.0
+    size, reach = -1.0, -1.0
     for q in range(pidx.shape[0] if K >= 3 else 0):
         i, r = pidx[q, 0], pidx[q, 1]
         made = window and 0.0 < s0
@@ -561,11 +567,14 @@ def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, ke
             for k in range(n):
                 size = max(size, abs(y0[k]) * inv_d[m, k])
         off = (TB[m, q, 0] * size + TB[m, q, 1] * inv_d[m, n]) * frac ** 4 / 384.0
-        lo, hi = peak[n + i], peak[2 * n + i]
-        passes = abs(guess) + min(off, 0.5 * peak[i]) >= peak[i]
-        if window:
-            near = min(off, QUARTER * (hi - lo))
-            passes = passes or lo > hi or (guess + near >= hi if top else guess - near <= lo)
+        passes = _turn_passes(guess, off, top, window, peak, n, i)
+        if passes and row >= 0 and Ms[row, 6] > 0.0:
+            if reach < 0.0:  # the largest size of the states since the member's entry: its samples' peaks'
+                reach = 0.0
+                for k in range(n):
+                    reach = max(reach, peak[k] * inv_d[m, k])
+            bound = _modal_turn_bound(TB, m, q, Um, Ms, row, t, h, reach)
+            passes = _turn_passes(guess, min(off, bound * frac ** 4 / 384.0), top, window, peak, n, i)
         if not passes:
             continue
         if not made:
@@ -578,6 +587,81 @@ def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, ke
         peak[i] = max(peak[i], abs(value))
         if window and s >= s0:
             _extend(peak, i, value)
+
+
+def _turn_passes(guess, off, top, window, peak, n, i):
+    """Whether a turn of coordinate i whose cubic's extremum is ``guess`` (a maximum when ``top``), within
+    ``off`` of the trajectory's, is looked at (:func:`turning_peaks`)."""
+    lo, hi = peak[n + i], peak[2 * n + i]
+    passes = abs(guess) + min(off, 0.5 * peak[i]) >= peak[i]
+    if window:
+        near = min(off, QUARTER * (hi - lo))
+        passes = passes or lo > hi or (guess + near >= hi if top else guess - near <= lo)
+    return passes
+
+
+def _modal_turn_bound(TB, m, q, Um, Ms, row, t, h, reach):
+    """The bound of turning coordinate q's fourth derivative in s over batch member ``row``'s step of mode m
+    from t (:meth:`ModeTable._modal_turn_bounds`): its weights against the sizes of the carried rate's blocks
+    (``Um[row]``, :func:`_modal_advance`), widened by their scalings' rounding (8 eps a step), plus the
+    allowances of the entry, the steps' products (each step's size at most ``reach``) and the basis' drift
+    from Ms[row] (:func:`_modal_entry`)."""
+    bound = 0.0
+    for k in range(Um.shape[1]):
+        bound += TB[m, q, 7 + k] * Um[row, k]
+    return bound * (1.0 + 8.0 * _EPS * Ms[row, 5]) + TB[m, q, 2] * Ms[row, 1] + TB[m, q, 3] * Ms[row, 2] \
+        + (TB[m, q, 4] * reach + TB[m, q, 5]) * Ms[row, 0] \
+        + TB[m, q, 6] * (t - Ms[row, 3] + h) * Ms[row, 2] * Ms[row, 4]
+
+
+def _modal_entry(b, m, Y, t, inv_d, TiT, band, zc, KM, Um, Ms):
+    """A batch member b joining the matrix-matrix steps at (t, Y[b]) in mode m: the sizes of its rate's blocks in
+    the mode's modal basis, u = T^-1 (A y + c) = L z + zc (z = T^-1 y), into Um[b] (a real eigenvalue's |u_i|, a
+    pair's |(u_i, u_i+1)| at its first column and 0 at its second), and its allowances' accumulators Ms[b]
+    restarted (:func:`turning_peaks`, :meth:`ModeTable._modal_turn_bounds`): the steps' count grown by the
+    mode's G a step, the entry's size times G^k and G^k, the entry's time, its largest block of u, the steps
+    k, and 1 (0 when the mode has no basis). Indexed, not viewed (see :func:`run_gemm`)."""
+    Ms[b, 6] = 0.0
+    if not KM[m]:
+        return
+    n = Y.shape[1]
+    for j in range(n):
+        Um[b, j] = 0.0
+    for k in range(n):  # along TiT's rows, as product_t
+        yk = Y[b, k]
+        for j in range(n):
+            Um[b, j] += TiT[m, k, j] * yk
+    size, top, i = 0.0, 0.0, 0
+    for k in range(n):
+        size = max(size, abs(Y[b, k]) * inv_d[m, k])
+    while i < n:
+        a, w = band[m, 0, i], band[m, 1, i]
+        if w == 0.0:
+            Um[b, i] = abs(a * Um[b, i] + zc[m, i])
+            top = max(top, Um[b, i])
+            i += 1
+        else:
+            u0 = a * Um[b, i] + w * Um[b, i + 1] + zc[m, i]
+            u1 = a * Um[b, i + 1] - w * Um[b, i] + zc[m, i + 1]
+            Um[b, i], Um[b, i + 1] = math.sqrt(u0 * u0 + u1 * u1), 0.0
+            top = max(top, Um[b, i])
+            i += 2
+    Ms[b, 0], Ms[b, 1], Ms[b, 2], Ms[b, 3], Ms[b, 4], Ms[b, 5], Ms[b, 6] = 0.0, size, 1.0, t, top, 0.0, 1.0
+
+
+def _modal_advance(b, m, MD, MG, Um, Ms):
+    """Member b's carried sizes of its rate's blocks Um[b] over a step of mode m: each scaled by its
+    e^(Re lambda h) (MD[m]; exp(L h) on a block is that times a rotation), and its allowances' accumulators
+    Ms[b] (:func:`_modal_entry`) grown by MG[m]."""
+    if Ms[b, 6] == 0.0:
+        return
+    for i in range(Um.shape[1]):
+        Um[b, i] *= MD[m, i]
+    G = MG[m]
+    Ms[b, 0] = G * Ms[b, 0] + 1.0
+    Ms[b, 1] *= G
+    Ms[b, 2] *= G
+    Ms[b, 5] += 1.0
 
 
 def _extend(peak, i, value):
@@ -860,7 +944,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
             return OUT_FULL, t, m, i_out, n_out, n_ev, 0
         if s_first > 1.0:
             if peak.shape[0]:  # a call passes 11 arrays: 70 ns, a fifth of a plain step at 6 states
-                turning_peaks(Tp, KP, TB, inv_d, pidx, m, y, y_new, frac, h, peak, a, a2, t, keep_from)
+                turning_peaks(Tp, KP, TB, inv_d, pidx, m, y, y_new, frac, h, peak, a, a2, t, keep_from, work, work, -1)
             t = t_next
             assign(y, y_new)
             assign(g, gn)
@@ -881,7 +965,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
             evaluate(W, K, s_first, y_sw)
         elif not state_at(m, y, s_first, h, PhiT, gam, AT, c, halves, W, scratch, y_sw):
             return NO_SERIES, t, m, i_out, n_out, n_ev, 0
-        turning_peaks(Tp, KP, TB, inv_d, pidx, m, y, y_sw, s_first, h, peak, a, a2, t, keep_from)
+        turning_peaks(Tp, KP, TB, inv_d, pidx, m, y, y_sw, s_first, h, peak, a, a2, t, keep_from, work, work, -1)
         n_fallen = _fallen_at(s_first, watch, n_watch, root, fallen)
         t = t_next
         y[:] = y_sw
@@ -978,9 +1062,13 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                  halves):
             pool[n_pool] = b
             n_pool += 1
+    TiT, band, zc, KM, MD, MG = halves[4], halves[5], halves[6], halves[7], halves[8], halves[9]
+    Um, Ms = np.zeros((Y.shape[0], n)), np.zeros((Y.shape[0], 7))
     for k in range(n_pool):
         b = pool[k]
         affine_t(ST[M[b]], Y[b], S0[M[b]], V[b])
+        if peak.shape[1] and every[b]:  # its steps' sizes then bounded by its samples' peaks
+            _modal_entry(b, M[b], Y, t[b], inv_d, TiT, band, zc, KM, Um, Ms)
     order, after = np.zeros(len(members), dtype=np.int64), np.zeros(len(members), dtype=np.int64)
     start = np.zeros(H.shape[0] + 1, dtype=np.int64)
     while n_pool:
@@ -1024,7 +1112,10 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                 if ok:
                     take_row(Z, r, y_n)
                     peak_b = peak[b]
-                    turning_peaks(Tp, KP, TB, inv_d, pidx, m, y_b, y_n, 1.0, h, peak_b, a, a2, t[b], keep_from[b])
+                    turning_peaks(Tp, KP, TB, inv_d, pidx, m, y_b, y_n, 1.0, h, peak_b, a, a2, t[b], keep_from[b], Um,
+                                  Ms, b)
+                    if peak.shape[1]:
+                        _modal_advance(b, m, MD, MG, Um, Ms)
                     t[b] = t[b] + h
                     put_row(Y, b, y_n)
                     put_row(V, b, u_n)
@@ -1035,6 +1126,8 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                            ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work, code, n_out,
                            n_ev, n_fallen, Tp, KP, TB, pidx, peak, keep_from, halves):
                     affine_t(ST[M[b]], Y[b], S0[M[b]], V[b])
+                    if peak.shape[1] and every[b]:
+                        _modal_entry(b, M[b], Y, t[b], inv_d, TiT, band, zc, KM, Um, Ms)
                 else:
                     continue  # its run ended, or it waits for its caller (a switch, a buffer full)
                 after[kept] = b
@@ -1048,7 +1141,8 @@ _KERNELS = {}
 #: guards) 0.39 -> 0.24 us, its kernel 4.2 -> 3.0 ms (435 switches in 600 s), identical to the bit; and those a
 #: batch member's step and a turn's refinement call (the guards' and coordinates' Taylor sums, their roots and
 #: values, the window's extension), whose arrays' reference counts numba drops only where they are inlined
-_INLINED = (hermite, emit, screen, _series_terms, poly, falling_root, guard_series, _extend, turning_peaks)
+_INLINED = (hermite, emit, screen, _series_terms, poly, falling_root, guard_series, _extend, _turn_passes,
+            _modal_turn_bound, _modal_advance, turning_peaks)
 _REGISTERED = []  # the module's functions made numba's overloads (once a process)
 
 
@@ -1091,6 +1185,7 @@ def _register():
     implement(copy_row, _copy_row_loops, True)
     for func in (series, coefficients, poly, falling_root, hermite, first_root, guard_series, _series_terms,
                  derivative, evaluate, _pair_gamma, modal_state, state_at, violated, emit, turning_peaks, _extend,
+                 _turn_passes, _modal_turn_bound, _modal_entry, _modal_advance,
                  screen, _guards_at_start, _first_crossing, _requested_outputs, _fallen_at, _resolve,
                  _bounces_below_tolerance, run, alone):
         implement(func, func, func in _INLINED)
@@ -1165,7 +1260,8 @@ class ModeTable:
                   "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "Gd": (ns, 3, n + 1), "Fb": (ns, 6), "inv_d": (n + 1,),
                   "Tg": (ns, n + 1, MAX_TERMS), "KT": (), "settleT": (n, n), "ST": (n, self.screen_blocks * ns),
                   "S0": (self.screen_blocks * ns,),
-                  "Tp": (len(self.turning), n + 1, MAX_TERMS), "KP": (), "TB": (len(self.turning), 2),
+                  "Tp": (len(self.turning), n + 1, MAX_TERMS), "KP": (), "TB": (len(self.turning), 7 + n),
+                  "MD": (n,), "MG": (),
                   "HalfT": (HALVINGS, n, n), "half_gam": (HALVINGS, n), "KH": (),
                   "TT": (n, n), "TiT": (n, n), "band": (3, n), "zc": (n,), "KM": ()}
         old = getattr(self, "H", None)
@@ -1239,8 +1335,11 @@ class ModeTable:
             self.HalfT[m], self.half_gam[m] = halves[:, :n, :n].transpose(0, 2, 1), halves[:, :n, n]
         self.KM[m] = basis is not None
         if basis is not None:
-            T, T_inv, L = basis
+            T, T_inv, L, cond = basis
             self.TT[m], self.TiT[m], self.band[m], self.zc[m] = T.T, T_inv.T, L, T_inv @ c
+            if len(self.turning):
+                self.TB[m, :, 2:], self.MD[m], self.MG[m] = self._modal_turn_bounds(A, c, T, T_inv, L, cond, h,
+                                                                                    E[:n], 1.0 / inv_d[:n])
         self.G[m], self.g0[m], self.GA[m], self.Gc[m] = G, g0, G @ A, G @ c
         rows = self.screen_rows(m)
         self.ST[m], self.S0[m] = rows[:, :n].T, rows[:, n]
@@ -1290,21 +1389,64 @@ class ModeTable:
         return float(h), E, halves, self._modal(A), 1.0 / d, KT, Gd, Fb, Tg.transpose(0, 2, 1)
 
     def _modal(self, A):
-        """A mode's real modal basis (T, T^-1, L's band: :func:`~aeroelastic.solvers.modal_basis.modal_basis`) for
-        its switches' states (:func:`modal_state`), in a system of at least HALVING_STATES states, or None: a
+        """A mode's real modal basis (T, T^-1, L's band, cond(T):
+        :func:`~aeroelastic.solvers.modal_basis.modal_basis`) for its switches' states (:func:`modal_state`) and its
+        turns' bounds (:meth:`_modal_turn_bounds`), in a system of at least HALVING_STATES states, or None: a
         smaller system's whole step's series costs less than the eigensolve, and a defective or ill-conditioned
         mode (cond(T) > MODAL_CONDITION) keeps the halving tables. Only a switch's state is made there: the
         steps stay in the physical basis, whose loop a basis would slow for every system (each step's call
         passing its arrays)."""
         if self.n < HALVING_STATES:
             return None
-        basis = modal_basis(A)
-        return None if basis is None else basis[:3]
+        return modal_basis(A)
+
+    def _modal_turn_bounds(self, A, c, T, T_inv, L, cond, h, E, d):
+        """What a batch member's turns are tested by in a mode with the modal basis (T, T^-1, L's band, cond(T))
+        at step h (E = [Phi(h), Gamma(h) c], d the mode's balancing): for each turning coordinate i (rows of
+        TB[m, q, 2:], :func:`turning_peaks`) the weights w_b = h^4 |T_i,b| |lambda_b|^3 max(1, e^(Re lambda_b h))
+        of its fourth derivative in s over a step, at most sum_b w_b |u_b| with u = T^-1 (A y + c) the state's
+        rate in the basis (a block's L^3 exp(L tau) is |lambda|^3 e^(Re lambda tau) times a rotation), and the
+        coefficients of the allowances of u carried through the steps (:func:`_modal_entry`,
+        :func:`_modal_advance`): z = T^-1 y and zc rounded by (n + 2) eps |T^-1| (|y|, |c|) at the entry (|y_k|
+        <= size d_k); each step's product by (n + 2) eps (|Phi| |y| + |Gamma c|), which moves u by T^-1 A times
+        it; and the basis' residual R = T^-1 A T - L (and its own rounding), which drifts u by at most t |R| max
+        |u| from the entry; all grown by G = max(1, e^(Re lambda h)) a step. Then MD (each column's e^(Re lambda
+        h), by which its block's size of u changes over a step) and MG = G. Everything is inflated by
+        1 + 1e3 cond(T) eps, as :meth:`_modal_bounds` allows for the decomposition's rounding."""
+        n, eps = self.n, _EPS
+        gamma = (n + 2) * eps
+        rate = np.hypot(L[0], L[1] + L[2])  # |lambda| of each column (a pair's w at one of its two)
+        first = L[2] == 0.0  # a real eigenvalue's column, or a pair's first
+        pair = np.flatnonzero(L[1] != 0.0)
+
+        def by_blocks(x):  # |x_b| at a block's first column, 0 at a pair's second (x of (..., n))
+            out = np.abs(x)
+            out[..., pair] = np.hypot(x[..., pair], x[..., pair + 1])
+            return np.where(first, out, 0.0)
+
+        grow = np.maximum(1.0, np.exp(L[0] * h))
+        weights = by_blocks(T[self.turning[:, 0]]) * h ** 4 * rate ** 3 * grow  # (turning, n)
+        band = np.diag(L[0]) + np.diag(L[1, :-1], 1) + np.diag(L[2, 1:], -1)
+        absT, absTi = np.abs(T), np.abs(T_inv)
+        TiA = np.abs(T_inv @ A)
+        residual = np.abs(T_inv @ A @ T - band) + 3 * gamma * (absTi @ np.abs(A) @ absT)
+        columns = [rate * gamma * by_blocks(absTi @ d),  # the entry's z, by its size
+                   gamma * by_blocks(absTi @ np.abs(c)),  # the entry's zc
+                   gamma * by_blocks(TiA @ (np.abs(E[:, :n]) @ d)),  # a step's product, by its size
+                   gamma * by_blocks(TiA @ np.abs(E[:, n])),  # a step's Gamma c
+                   2.0 * by_blocks(residual.sum(axis=1))]  # the drift, by t G^k max |u|: sqrt(2) and more
+        out = np.zeros((len(self.turning), 5 + n))
+        for k, col in enumerate(columns):
+            out[:, k] = weights @ col
+        out[:, 5:] = weights
+        out *= 1.0 + 1e3 * cond * eps
+        return out, np.exp(L[0] * h), grow.max() * (1.0 + 4.0 * eps)
 
     def switch_arrays(self):
         """The arrays :func:`state_at` reads (``halves`` of :func:`run`): the halving tables (HalfT, half_gam, KH)
-        and the modal bases (TT = T', TiT = T^-T, band, zc = T^-1 c, KM), by mode."""
-        return self.HalfT, self.half_gam, self.KH, self.TT, self.TiT, self.band, self.zc, self.KM
+        and the modal bases (TT = T', TiT = T^-T, band, zc = T^-1 c, KM, and MR, MG of
+        :meth:`_modal_turn_bounds`), by mode."""
+        return self.HalfT, self.half_gam, self.KH, self.TT, self.TiT, self.band, self.zc, self.KM, self.MD, self.MG
 
     @staticmethod
     def _halvings(B, d):
@@ -1333,7 +1475,7 @@ class ModeTable:
         B = aug * self.H[m] * d[None, :] / d[:, None]
         rows = np.zeros((len(self.turning), MAX_TERMS, n + 1))
         K, _, bounds = self._guard_series(np.eye(n + 1)[self.turning[:, 0]] * d, B, self.inv_d[m], rows)
-        self.Tp[m], self.KP[m], self.TB[m] = rows.transpose(0, 2, 1), K, bounds[:, :2]  # term-fastest
+        self.Tp[m], self.KP[m], self.TB[m, :, :2] = rows.transpose(0, 2, 1), K, bounds[:, :2]  # term-fastest
 
     def screen_rows(self, m):
         """The rows (each applied to (y, 1)) of what :func:`screen` reads of a state in mode m at every step,
