@@ -1140,9 +1140,13 @@ _KERNELS = {}
 #: The functions every step calls, inlined with the matrix-vector products: a plain step of Fig. 2 (6 states, two
 #: guards) 0.39 -> 0.24 us, its kernel 4.2 -> 3.0 ms (435 switches in 600 s), identical to the bit; and those a
 #: batch member's step and a turn's refinement call (the guards' and coordinates' Taylor sums, their roots and
-#: values, the window's extension), whose arrays' reference counts numba drops only where they are inlined
+#: values, the window's extension), whose arrays' reference counts numba drops only where they are inlined; and the
+#: single run's helpers of a switch that have one way out (the guards at a start, the first crossing, the guards
+#: failing at once, the modal state, the guards fallen first): the 64-start summary batch 6.88-7.24 -> 6.36-6.86 ms
+#: a history at 48 states, 25.5-26.8 -> 24.4-26.4 ms at 144 (alternate processes, best of 6), identical to the bit
 _INLINED = (hermite, emit, screen, _series_terms, poly, falling_root, guard_series, _extend, _turn_passes,
-            _modal_turn_bound, _modal_advance, turning_peaks)
+            _modal_turn_bound, _modal_advance, turning_peaks, _guards_at_start, _first_crossing, violated,
+            modal_state, _fallen_at)
 _REGISTERED = []  # the module's functions made numba's overloads (once a process)
 
 
