@@ -378,7 +378,8 @@ def test_a_bounce_off_the_surface_shorter_than_a_step_that_ends_back_on_its_side
     np.testing.assert_allclose(coarse, fine, rtol=0, atol=steps * per_step + len(fine) * 2 * EPS * 2 * d / u)
 
 
-def test_a_batch_members_modal_rate_carried_through_its_steps_bounds_its_turns_fourth_derivative():
+@pytest.mark.parametrize("rational", ["roger", "burkhart"])
+def test_a_batch_members_modal_rate_carried_through_its_steps_bounds_its_turns_fourth_derivative(rational):
     # The turn test of a summary batch's member (turning_peaks) widens a coordinate's cubic by a bound of its
     # fourth derivative in s over the step from the sizes of the state's rate's blocks in the mode's modal basis,
     # carried through the steps by each block's e^(Re lambda h), with allowances for the rounding (the steps'
@@ -388,14 +389,17 @@ def test_a_batch_members_modal_rate_carried_through_its_steps_bounds_its_turns_f
     # state of its limit cycle: never below it (a bound that fell below would skip a turn that changes a peak;
     # the grid's spacing of 1/400 step misses a smooth maximum by a relative (1/800)^2 f6/f4 at most, far below
     # the 1e-3 asked of the margin), and within a factor 10 of it at the median, as tight as skipping turns
-    # needs (measured 1.002 to 3.5 times it, median 1.36, over the 1 440 steps and coordinates)
-    from aeroelastic.casefiles.loader import load_case
+    # needs (measured 1.002 to 3.5 times it, median 1.36, over the 1 440 steps and coordinates). The same on
+    # Burkhart's fit of it (144 states), whose allowances are the largest (up to 4e-6 of the bound): 1.004 to 90
+    # times it, median 1.98
     from aeroelastic.solvers import exact
     from aeroelastic.solvers import propagate as P
 
-    case = load_case("stabilator-freeplay")
+    edit = None if rational == "roger" else (
+        lambda data: (data["aero"].update(rational="burkhart"), data["aero"].pop("n_lags")))
+    case = load_case("stabilator-freeplay", edit=edit)
     system = case.compile()
-    start = system.simulate(0.4, case.initial, record="summary")
+    start = system.simulate(0.4, case.initial, record="summary", solver="exact")
     n = system.n_states
     table = next(tab for tab in exact._TABLES[system].values() if tab.sampling == "motion")  # the summary's
     modes = [table.build(key) for key in list(table.keys)]
