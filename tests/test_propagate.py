@@ -379,7 +379,7 @@ def test_a_bounce_off_the_surface_shorter_than_a_step_that_ends_back_on_its_side
 
 
 @pytest.mark.parametrize("rational", ["roger", "burkhart"])
-def test_a_batch_members_modal_rate_carried_through_its_steps_bounds_its_turns_and_guards_fourth_derivative(rational):
+def test_a_batch_members_modal_rate_carried_through_its_steps_bounds_its_turns_fourth_derivative(rational):
     # The turn test of a summary batch's member (turning_peaks) widens a coordinate's cubic by a bound of its
     # fourth derivative in s over the step from the sizes of the state's rate's blocks in the mode's modal basis,
     # carried through the steps by each block's e^(Re lambda h), with allowances for the rounding (the steps'
@@ -391,9 +391,7 @@ def test_a_batch_members_modal_rate_carried_through_its_steps_bounds_its_turns_a
     # the 1e-3 asked of the margin), and within a factor 10 of it at the median, as tight as skipping turns
     # needs (measured 1.002 to 3.5 times it, median 1.36, over the 1 440 steps and coordinates). The same on
     # Burkhart's fit of it (144 states), whose allowances are the largest (up to 4e-6 of the bound): 1.004 to 90
-    # times it, median 1.98. And the same bound of the guards' (screen, their rows G T in place of a
-    # coordinate's) against their own series: 1.02 to 2.7 times it (median 1.33) at 48 states, 1.11 to 10.2
-    # (median 1.98) at 144
+    # times it, median 1.98
     from aeroelastic.solvers import exact
     from aeroelastic.solvers import propagate as P
 
@@ -406,7 +404,7 @@ def test_a_batch_members_modal_rate_carried_through_its_steps_bounds_its_turns_a
     table = next(tab for tab in exact._TABLES[system].values() if tab.sampling == "motion")  # the summary's
     modes = [table.build(key) for key in list(table.keys)]
     assert len(modes) == 3  # the band and the two contacts
-    ratios, guards = [], []
+    ratios = []
     s = np.linspace(0.0, 1.0, 401)
     for m in modes:
         assert table.KM[m], "every mode of the stabilator has a modal basis"
@@ -425,17 +423,6 @@ def test_a_batch_members_modal_rate_carried_through_its_steps_bounds_its_turns_a
                 bound = P._modal_turn_bound(table.TB, m, q, Um, Ms, 0, t, h, reach)
                 assert bound >= fourth.max() * (1.0 - 1e-3), (m, q, bound, fourth.max())
                 ratios.append(bound / fourth.max())
-            for j in range(table.nslot if table.KT[m] > 0 else 0):  # the guards' (screen), from their own series
-                a = np.empty(P.MAX_TERMS)
-                P.guard_series(table.Tg, m, j, int(table.KT[m]), y, a)
-                k = np.arange(4, int(table.KT[m]))
-                fourth = np.abs(((k * (k - 1) * (k - 2) * (k - 3) * a[4:k[-1] + 1])[None, :]
-                                 * s[:, None] ** (k - 4)).sum(1))
-                bound = P._modal_turn_bound(table.GB, m, j, Um, Ms, 0, t, h, reach)
-                assert bound >= fourth.max() * (1.0 - 1e-3), (m, j, bound, fourth.max())
-                if fourth.max() > 0.0:  # a slot whose row does not move in this mode has none
-                    guards.append(bound / fourth.max())
             P._modal_advance(0, m, table.MD, table.MG, Um, Ms)
             y, t = table.PhiT[m].T @ y + table.gam[m], t + h
     assert np.median(ratios) < 10.0, np.median(ratios)
-    assert np.median(guards) < 10.0, np.median(guards)

@@ -98,6 +98,15 @@ SERIES_GROWTH = 100.0
 #: Taylor terms of a guard over a step evaluated exactly in the bound of its fourth derivative (the rest bounded in
 #: norm): a fifth to a half of a stiff step's series
 LEADING = 20
+#: Blocks of rows (one row per guard slot) of what :func:`screen` reads at a batch member's state from the batch's
+#: matrix product (:meth:`ModeTable.screen_rows`): values, rates, three derivative rows and the Taylor terms 4 to
+#: LEADING - 1. At 144 states the screening reaches those terms at nearly every step (its norm bounds are far too
+#: wide for the lag states' decays), and summed one member at a time they cost more than the step's own product
+SCREEN_BLOCKS = 5 + LEADING - 4
+#: Smallest system whose batch products carry those Taylor terms: below, the screening needs them at few steps and
+#: the product's extra columns cost more than they save. Measured on the stabilator's 64-history summary batch: 48
+#: states 8.1 -> 9.3 ms a history with them, 144 states 34.6 -> 27.0 ms (one process, alternating, at load 1)
+SCREEN_TERMS_STATES = 100
 #: A turn of a coordinate is refined on the trajectory when its Hermite cubic's extremum comes within the smaller
 #: of its fourth-derivative bound (M w^4 / 384, :func:`turning_peaks`) and this fraction of the window's range so far
 #: of that range's side: the norm bound alone passed nearly every turn (1 900 a 48-state history against 1 050);
@@ -591,17 +600,18 @@ def _turn_passes(guess, off, top, window, peak, n, i):
     return passes
 
 
-def _modal_turn_bound(B, m, q, Um, Ms, row, t, h, reach):
-    """The bound of row q's fourth derivative in s over batch member ``row``'s step of mode m from t (B = TB for
-    a turning coordinate's, GB for a guard's, their columns 2 on: :meth:`ModeTable._modal_turn_bounds`): its
-    weights against the sizes of the carried rate's blocks (``Um[row]``, :func:`_modal_advance`), widened by
-    their scalings' rounding (8 eps a step), plus the allowances of the entry, the steps' products (each step's
-    size at most ``reach``) and the basis' drift from Ms[row] (:func:`_modal_entry`)."""
+def _modal_turn_bound(TB, m, q, Um, Ms, row, t, h, reach):
+    """The bound of turning coordinate q's fourth derivative in s over batch member ``row``'s step of mode m
+    from t (:meth:`ModeTable._modal_turn_bounds`): its weights against the sizes of the carried rate's blocks
+    (``Um[row]``, :func:`_modal_advance`), widened by their scalings' rounding (8 eps a step), plus the
+    allowances of the entry, the steps' products (each step's size at most ``reach``) and the basis' drift
+    from Ms[row] (:func:`_modal_entry`)."""
     bound = 0.0
     for k in range(Um.shape[1]):
-        bound += B[m, q, 7 + k] * Um[row, k]
-    return bound * (1.0 + 8.0 * _EPS * Ms[row, 5]) + B[m, q, 2] * Ms[row, 1] + B[m, q, 3] * Ms[row, 2] \
-        + (B[m, q, 4] * reach + B[m, q, 5]) * Ms[row, 0] + B[m, q, 6] * (t - Ms[row, 3] + h) * Ms[row, 2] * Ms[row, 4]
+        bound += TB[m, q, 7 + k] * Um[row, k]
+    return bound * (1.0 + 8.0 * _EPS * Ms[row, 5]) + TB[m, q, 2] * Ms[row, 1] + TB[m, q, 3] * Ms[row, 2] \
+        + (TB[m, q, 4] * reach + TB[m, q, 5]) * Ms[row, 0] \
+        + TB[m, q, 6] * (t - Ms[row, 3] + h) * Ms[row, 2] * Ms[row, 4]
 
 
 def _modal_entry(b, m, Y, t, inv_d, TiT, band, zc, KM, Um, Ms):
@@ -664,19 +674,17 @@ def _extend(peak, i, value):
         peak[2 * n + i] = value
 
 
-def screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, watch, v, given, terms, GB, Um, Ms, row,
-           peak, t):
+def screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, watch, v, given, terms):
     """The guards of mode m that can fall within the step from y (values g, rates dg) to the step's end (gn,
     dgn) into ``watch``; their number. ``on`` marks the guards that start on their surface, rising. With
     ``given``, the guards' values, rates and derivative rows at y are read from ``v`` (one row of
-    :func:`run_gemm`'s ``Y ST + S0``, :meth:`ModeTable.screen_rows`), else made from y. A batch member's guard
-    (``row`` >= 0, its rate's block sizes in Um[row], Ms[row]) that its norm and derivative bounds do not clear
-    is tested by the bound from its modal rate (GB[m], as its turns are: :func:`turning_peaks`); only where
-    that fails too are the Taylor terms 4 to LEADING - 1 made from y into ``terms`` (scratch of MAX_TERMS).
-    The member's samples' ``peak`` bound its states' sizes since its entry; ``t`` is the step's start."""
+    :func:`run_gemm`'s ``Y ST + S0``, :meth:`ModeTable.screen_rows`), else made from y; the Taylor terms 4 to
+    LEADING - 1 too when ``v`` carries them (systems of SCREEN_TERMS_STATES and more), else made from y into
+    ``terms`` (scratch of MAX_TERMS): below that size few steps need them, and a product for every step costs
+    more than making them on those."""
     n, nslot = y.shape[0], g.shape[0]
     n_watch = 0
-    size, reach = -1.0, -1.0
+    size = -1.0
     for j in range(nslot):
         fell = (g[j] > 0.0 and gn[j] <= 0.0) or (g[j] == 0.0 and gn[j] < 0.0)
         suspect = fell or (on[j] and (last or gn[j] <= 0.0))
@@ -703,20 +711,16 @@ def screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, 
                     d2 = v[4 * nslot + j] if given else derivative(Gd, m, j, 2, y)
                     top = abs(d1) + abs(d2) + 0.5 * (Fb[m, j, 2] * size + Fb[m, j, 3] * inv_d[m, n])
                     suspect = low - top * frac ** 4 / 384.0 <= -tol
-                if suspect and row >= 0 and Ms[row, 6] > 0.0:
-                    # a batch member's: the bound from its modal rate's sizes (as its turns', turning_peaks)
-                    if reach < 0.0:
-                        reach = 0.0
-                        for i in range(n):
-                            reach = max(reach, peak[i] * inv_d[m, i])
-                    top = _modal_turn_bound(GB, m, j, Um, Ms, row, t, h, reach)
-                    suspect = low - top * frac ** 4 / 384.0 <= -tol
                 if suspect and KT[m] > 0:
                     # the fourth derivative from the guard's own first LEADING Taylor terms, and a norm bound
                     # of the rest (a stiff mode at a long step, where the bounds above are far too wide)
                     top = Fb[m, j, 4] * size + Fb[m, j, 5] * inv_d[m, n]
                     leading = min(int(KT[m]), LEADING)
-                    _series_terms(Tg, m, j, 4, leading, y, terms)
+                    if given and v.shape[0] > 5 * nslot:  # read from v, as the derivatives are
+                        for k in range(4, leading):
+                            terms[k] = v[(k + 1) * nslot + j]
+                    else:
+                        _series_terms(Tg, m, j, 4, leading, y, terms)
                     for k in range(4, leading):
                         top += k * (k - 1) * (k - 2) * (k - 3) * abs(terms[k])
                     suspect = low - top * frac ** 4 / 384.0 <= -tol
@@ -865,10 +869,12 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
 
     Outputs: every step's end when ``every``, else the times t_out[i_out:], plus every switching point (the
     state before the switch) and the end, into out_t[0] and out_y[0] (a batch's buffers of a member, [b:b + 1]).
-    Events: (time, guard slot, mode before, after, resolution number from counters[0], which counts the switching
-    instants). On SWITCH the caller resolves ``fallen[:n_fallen]`` at (t, y) in mode m; on EXCEEDED a bound (slot
-    >= ng) fell there; OUT_FULL and EVENTS_FULL resume by calling again with the returned state; NO_SERIES: the
-    Taylor series did not reach round-off within MAX_TERMS terms (step too long).
+    Events: (time, guard slot, mode before, after, resolution number from
+    counters[0], which counts the switching instants).
+    On SWITCH the caller resolves ``fallen[:n_fallen]`` at (t, y) in mode m;
+    on EXCEEDED a bound (slot >= ng) fell there; OUT_FULL and EVENTS_FULL
+    resume by calling again with the returned state; NO_SERIES: the Taylor
+    series did not reach round-off within MAX_TERMS terms (step too long).
     A switch after which a guard with a chatter tolerance (``chatter[slot]``
     > 0) leaves its surface by a bounce below it is handed back as SWITCH too:
     the loop decides whether the motion slides there
@@ -920,8 +926,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
         # started on its surface, as p(s) / s), whose Hermite cubic over the step, widened by a bound of its
         # fourth derivative over the step (ModeTable._guard_series), reaches -tol. The bound is first the
         # coarse one (from the state's size), then the one from the derivatives at the step's start.
-        n_watch = screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, watch, root, False, a,
-                         TB, work, work, -1, peak, t)
+        n_watch = screen(m, y, g, gn, dg, dgn, on, last, frac, h, g0m, Gd, Fb, inv_d, Tg, KT, watch, root, False, a)
         s_first = 2.0
         if n_watch:
             if int(KT[m]) <= 0 and K == 0:  # no series of the guards' own: the state's
@@ -1057,7 +1062,7 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                  halves):
             pool[n_pool] = b
             n_pool += 1
-    TiT, band, zc, KM, MD, MG, GB = halves[4], halves[5], halves[6], halves[7], halves[8], halves[9], halves[10]
+    TiT, band, zc, KM, MD, MG = halves[4], halves[5], halves[6], halves[7], halves[8], halves[9]
     Um, Ms = np.zeros((Y.shape[0], n)), np.zeros((Y.shape[0], 7))
     for k in range(n_pool):
         b = pool[k]
@@ -1102,11 +1107,11 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                     take_row(Y, b, y_b)
                     take_row(V, b, v_b)
                     take_row(U, r, u_n)
-                    peak_b = peak[b]
                     ok = screen(m, y_b, g_b, g_n, dg_b, dg_n, off, False, 1.0, h, g0m, Gd, Fb, inv_d, Tg, KT, watch,
-                                v_b, True, a, GB, Um, Ms, b, peak_b, t[b]) == 0
+                                v_b, True, a) == 0
                 if ok:
                     take_row(Z, r, y_n)
+                    peak_b = peak[b]
                     turning_peaks(Tp, KP, TB, inv_d, pidx, m, y_b, y_n, 1.0, h, peak_b, a, a2, t[b], keep_from[b], Um,
                                   Ms, b)
                     if peak.shape[1]:
@@ -1245,6 +1250,7 @@ class ModeTable:
         pairs = [(names.index(q), names.index(q + "_dot")) for q in system.coordinates if q + "_dot" in names]
         self.turning = np.array(pairs if sampling == "motion" else [], dtype=np.int64).reshape(-1, 2)
         self._lock = threading.Lock()
+        self.screen_blocks = SCREEN_BLOCKS if self.n >= SCREEN_TERMS_STATES else 5
         self._allocate(capacity)
 
     @property
@@ -1256,9 +1262,10 @@ class ModeTable:
         n, ns = self.n, self.nslot
         shapes = {"H": (), "look": (), "PhiT": (n, n), "gam": (n,), "AT": (n, n), "c": (n,), "G": (ns, n),
                   "g0": (ns,), "GA": (ns, n), "Gc": (ns,), "Gd": (ns, 3, n + 1), "Fb": (ns, 6), "inv_d": (n + 1,),
-                  "Tg": (ns, n + 1, MAX_TERMS), "KT": (), "settleT": (n, n), "ST": (n, 5 * ns), "S0": (5 * ns,),
+                  "Tg": (ns, n + 1, MAX_TERMS), "KT": (), "settleT": (n, n), "ST": (n, self.screen_blocks * ns),
+                  "S0": (self.screen_blocks * ns,),
                   "Tp": (len(self.turning), n + 1, MAX_TERMS), "KP": (), "TB": (len(self.turning), 7 + n),
-                  "MD": (n,), "MG": (), "GB": (ns, 7 + n),
+                  "MD": (n,), "MG": (),
                   "HalfT": (HALVINGS, n, n), "half_gam": (HALVINGS, n), "KH": (),
                   "TT": (n, n), "TiT": (n, n), "band": (3, n), "zc": (n,), "KM": ()}
         old = getattr(self, "H", None)
@@ -1334,10 +1341,9 @@ class ModeTable:
         if basis is not None:
             T, T_inv, L, cond = basis
             self.TT[m], self.TiT[m], self.band[m], self.zc[m] = T.T, T_inv.T, L, T_inv @ c
-            rows = np.vstack([np.eye(n)[self.turning[:, 0]], G])
-            bounds, self.MD[m], self.MG[m] = self._modal_turn_bounds(rows, A, c, T, T_inv, L, cond, h, E[:n],
-                                                                     1.0 / inv_d[:n])
-            self.TB[m, :, 2:], self.GB[m, :, 2:] = bounds[:len(self.turning)], bounds[len(self.turning):]
+            if len(self.turning):
+                self.TB[m, :, 2:], self.MD[m], self.MG[m] = self._modal_turn_bounds(A, c, T, T_inv, L, cond, h,
+                                                                                    E[:n], 1.0 / inv_d[:n])
         self.G[m], self.g0[m], self.GA[m], self.Gc[m] = G, g0, G @ A, G @ c
         rows = self.screen_rows(m)
         self.ST[m], self.S0[m] = rows[:, :n].T, rows[:, n]
@@ -1398,12 +1404,11 @@ class ModeTable:
             return None
         return modal_basis(A)
 
-    def _modal_turn_bounds(self, rows, A, c, T, T_inv, L, cond, h, E, d):
-        """What a batch member's turns and guards are tested by in a mode with the modal basis (T, T^-1, L's band,
-        cond(T)) at step h (E = [Phi(h), Gamma(h) c], d the mode's balancing): for each of ``rows`` r (the
-        turning coordinates' unit rows, TB[m, q, 2:] of :func:`turning_peaks`, then the guards' G, GB[m, j, 2:]
-        of :func:`screen`) the weights w_b = h^4 |(r T)_b| |lambda_b|^3 max(1, e^(Re lambda_b h)) of r y's
-        fourth derivative in s over a step, at most sum_b w_b |u_b| with u = T^-1 (A y + c) the state's
+    def _modal_turn_bounds(self, A, c, T, T_inv, L, cond, h, E, d):
+        """What a batch member's turns are tested by in a mode with the modal basis (T, T^-1, L's band, cond(T))
+        at step h (E = [Phi(h), Gamma(h) c], d the mode's balancing): for each turning coordinate i (rows of
+        TB[m, q, 2:], :func:`turning_peaks`) the weights w_b = h^4 |T_i,b| |lambda_b|^3 max(1, e^(Re lambda_b h))
+        of its fourth derivative in s over a step, at most sum_b w_b |u_b| with u = T^-1 (A y + c) the state's
         rate in the basis (a block's L^3 exp(L tau) is |lambda|^3 e^(Re lambda tau) times a rotation), and the
         coefficients of the allowances of u carried through the steps (:func:`_modal_entry`,
         :func:`_modal_advance`): z = T^-1 y and zc rounded by (n + 2) eps |T^-1| (|y|, |c|) at the entry (|y_k|
@@ -1424,7 +1429,7 @@ class ModeTable:
             return np.where(first, out, 0.0)
 
         grow = np.maximum(1.0, np.exp(L[0] * h))
-        weights = by_blocks(rows @ T) * h ** 4 * rate ** 3 * grow  # (rows, n)
+        weights = by_blocks(T[self.turning[:, 0]]) * h ** 4 * rate ** 3 * grow  # (turning, n)
         band = np.diag(L[0]) + np.diag(L[1, :-1], 1) + np.diag(L[2, 1:], -1)
         absT, absTi = np.abs(T), np.abs(T_inv)
         TiA = np.abs(T_inv @ A)
@@ -1434,7 +1439,7 @@ class ModeTable:
                    gamma * by_blocks(TiA @ (np.abs(E[:, :n]) @ d)),  # a step's product, by its size
                    gamma * by_blocks(TiA @ np.abs(E[:, n])),  # a step's Gamma c
                    2.0 * by_blocks(residual.sum(axis=1))]  # the drift, by t G^k max |u|: sqrt(2) and more
-        out = np.zeros((len(rows), 5 + n))
+        out = np.zeros((len(self.turning), 5 + n))
         for k, col in enumerate(columns):
             out[:, k] = weights @ col
         out[:, 5:] = weights
@@ -1443,10 +1448,9 @@ class ModeTable:
 
     def switch_arrays(self):
         """The arrays :func:`state_at` reads (``halves`` of :func:`run`): the halving tables (HalfT, half_gam, KH)
-        and the modal bases (TT = T', TiT = T^-T, band, zc = T^-1 c, KM), and what a batch member's modal
-        bounds read (MD, MG and the guards' GB of :meth:`_modal_turn_bounds`), by mode."""
-        return (self.HalfT, self.half_gam, self.KH, self.TT, self.TiT, self.band, self.zc, self.KM, self.MD, self.MG,
-                self.GB)
+        and the modal bases (TT = T', TiT = T^-T, band, zc = T^-1 c, KM, and MR, MG of
+        :meth:`_modal_turn_bounds`), by mode."""
+        return self.HalfT, self.half_gam, self.KH, self.TT, self.TiT, self.band, self.zc, self.KM, self.MD, self.MG
 
     @staticmethod
     def _halvings(B, d):
@@ -1479,10 +1483,12 @@ class ModeTable:
 
     def screen_rows(self, m):
         """The rows (each applied to (y, 1)) of what :func:`screen` reads of a state in mode m at every step,
-        by blocks of one row per guard slot: values, rates and the three derivative rows (``Gd``); (5 nslot,
-        n + 1)."""
+        by blocks of one row per guard slot: values, rates, the three derivative rows (``Gd``) and the Taylor
+        terms 4 to LEADING - 1 (``Tg``); (SCREEN_BLOCKS nslot, n + 1)."""
         blocks = [np.hstack([self.G[m], self.g0[m][:, None]]), np.hstack([self.GA[m], self.Gc[m][:, None]])]
         blocks += [self.Gd[m][:, k] for k in range(3)]
+        if self.screen_blocks > 5:
+            blocks += [self.Tg[m][:, :, k] for k in range(4, LEADING)]
         return np.concatenate(blocks)
 
     def _sampling_step(self, aug):
