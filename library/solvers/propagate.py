@@ -620,17 +620,12 @@ def _modal_entry(b, m, Y, t, inv_d, TiT, band, zc, KM, Um, Ms):
     pair's |(u_i, u_i+1)| at its first column and 0 at its second), and its allowances' accumulators Ms[b]
     restarted (:func:`turning_peaks`, :meth:`ModeTable._modal_turn_bounds`): the steps' count grown by the
     mode's G a step, the entry's size times G^k and G^k, the entry's time, its largest block of u, the steps
-    k, and 1 (0 when the mode has no basis). Indexed, not viewed (see :func:`run_gemm`)."""
+    k, and 1 (0 when the mode has no basis)."""
     Ms[b, 6] = 0.0
     if not KM[m]:
         return
     n = Y.shape[1]
-    for j in range(n):
-        Um[b, j] = 0.0
-    for k in range(n):  # along TiT's rows, as product_t
-        yk = Y[b, k]
-        for j in range(n):
-            Um[b, j] += TiT[m, k, j] * yk
+    product_t(TiT[m], Y[b], Um[b])  # z = T^-1 y (views: a member's entry, not its steps)
     size, top, i = 0.0, 0.0, 0
     for k in range(n):
         size = max(size, abs(Y[b, k]) * inv_d[m, k])
