@@ -1443,7 +1443,7 @@ class ModeTable:
 
     def switch_arrays(self):
         """The arrays :func:`state_at` reads (``halves`` of :func:`run`): the halving tables (HalfT, half_gam, KH)
-        and the modal bases (TT = T', TiT = T^-T, band, zc = T^-1 c, KM, and MR, MG of
+        and the modal bases (TT = T', TiT = T^-T, band, zc = T^-1 c, KM, and MD, MG of
         :meth:`_modal_turn_bounds`), by mode."""
         return self.HalfT, self.half_gam, self.KH, self.TT, self.TiT, self.band, self.zc, self.KM, self.MD, self.MG
 
