@@ -7,6 +7,8 @@ import pytest
 
 from aeroelastic.casefiles.loader import load_case
 from aeroelastic.errors import ParameterError
+from aeroelastic.solvers.exact import ExactBackend
+from aeroelastic.transient import simulation
 from aeroelastic.transient.response import classify
 from aeroelastic.transient.simulation import simulate_batch
 from aeroelastic.transient.verdicts import Evidence, decide
@@ -150,6 +152,54 @@ def test_a_batch_of_summaries_is_the_runs_one_by_one(stabilator):
         for name, amplitude in va.amplitude.items():  # a mean to round-off of its coordinate's motion
             np.testing.assert_allclose(vb.amplitude[name], amplitude, rtol=1e-10)
             np.testing.assert_allclose(vb.mean[name], va.mean[name], rtol=0, atol=1e-10 * amplitude)
+
+
+@pytest.fixture
+def widths(monkeypatch):
+    """The number of states the exact back end's segments carry, as they come."""
+    seen, segments = [], ExactBackend.segments
+
+    def spy(self, requests, **options):
+        out = segments(self, requests, **options)
+        seen.extend(s.y.shape[1] for s in out if not isinstance(s, Exception))
+        return out
+
+    monkeypatch.setattr(ExactBackend, "segments", spy)
+    return seen
+
+
+def test_a_summarys_window_keeps_what_its_reading_reads(stabilator, widths, monkeypatch):
+    # a summary's samples on the exact propagator hold its 8 coordinates and their rates, 16 of the 48 states,
+    # with its final state and every state's peak whole: the same runs with whole states kept give the same
+    # verdicts, peaks, ends and switches to the bit, as the reading reads the same numbers of the same steps.
+    # Both after a first batch has made every mode's tables: a first one hands its switches into modes not made
+    # yet back to Python to make them, and its runs differ from later ones by round-off
+    case, system, _ = stabilator
+    starts = [{"pitch": f"{a}deg"} for a in (2, 10)]
+    simulate_batch(system, T_END, starts, record="summary")
+    widths.clear()
+    narrow = simulate_batch(system, T_END, starts, record="summary")
+    assert set(widths) == {16}
+    widths.clear()
+    monkeypatch.setattr(simulation, "_window_states", lambda *args: None)
+    whole = simulate_batch(system, T_END, starts, record="summary")
+    assert set(widths) == {system.n_states} and system.n_states == 48
+    for a, b in zip(narrow, whole):
+        assert repr(a.verdict) == repr(b.verdict) and a.verdict.kind == "limit_cycle"
+        assert a.info["peaks"] == b.info["peaks"] and len(a.info["peaks"]) == 48
+        assert a.state_names == b.state_names and np.array_equal(a.t, b.t) and np.array_equal(a.y, b.y)
+        assert np.array_equal(a.event_times(), b.event_times())
+
+
+@pytest.mark.parametrize("speed, confirm", [(500.0, True), (600.0, False)])
+def test_a_summary_keeps_whole_states_where_its_evidence_reads_them(stabilator, widths, speed, confirm):
+    # an orbit shot from the last return (confirm) starts from a whole state, and above the outer flutter
+    # speed (600 m/s: an escape amplitude) the escape test reads every sample's modal amplitude
+    case, system, _ = stabilator
+    summary = system.at(speed=speed).simulate(0.5, case.initial, record="summary", confirm=confirm)
+    assert set(widths) == {48} and summary.y.shape == (2, 48)
+    if speed > 500.0:
+        assert "escape_amplitude" in summary.verdict.evidence.figures
 
 
 @pytest.mark.parametrize("options, message", [({"record": "outputs"}, "t_eval or n_output"),

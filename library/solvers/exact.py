@@ -111,12 +111,15 @@ class ExactBackend(Backend):
     def segment(self, t0, y0, key, t_stop, t_out, switches=None):
         return self._segment(self._propagator.run(t0, y0, key, t_stop, t_out, switches))
 
-    def segments(self, requests, keep_from=None):
+    def segments(self, requests, keep_from=None, narrow=False):
         """All requests stepped together by the compiled batch loop; with
         ``keep_from`` (a time per request) the samples before it dropped in
-        the loop, their peaks kept (:meth:`~aeroelastic.solvers.propagate.Propagator.run_batch`)."""
+        the loop, their peaks kept, and with ``narrow`` only the turning
+        coordinates and their rates sampled (the segments' ``end`` their
+        whole states: :meth:`~aeroelastic.solvers.propagate.Propagator.run_batch`)."""
         return [run if isinstance(run, Exception) else self._segment(run)
-                for run in self._propagator.run_batch(requests, capacity=self._capacity(requests), keep_from=keep_from)]
+                for run in self._propagator.run_batch(requests, capacity=self._capacity(requests), keep_from=keep_from,
+                                                      narrow=narrow)]
 
     def _capacity(self, requests):
         """Output rows of a run alone: an eighth of its output times, or of its steps to t_stop at its first
@@ -133,4 +136,4 @@ class ExactBackend(Backend):
     @staticmethod
     def _segment(run):
         return Segment(run.t, run.y, None if run.outcome == "done" else run.slots, 0, run.instants, run.key,
-                       run.peak, run.span)
+                       run.peak, run.span, run.end)

@@ -502,18 +502,26 @@ def violated(m, y, AT, c, G, g0, GA, Gc, look, ng, r, g, d1, d2, out):
             count += 1
     return count
 
-def emit(out_t, out_y, row, n_out, t, y, peak, keep_from):
+def emit(out_t, out_y, row, n_out, t, y, peak, keep_from, pidx):
     """Output row n_out of member ``row``'s buffers = (t, y) (out_t[row, n_out], out_y[row, n_out]: a batch's
     buffers indexed, not viewed, see :func:`run_gemm`) unless t < keep_from, the magnitudes of y into
-    ``peak[:n]`` when it has entries (else it is empty); the number of rows."""
+    ``peak[:n]`` when it has entries (else it is empty); the number of rows. Buffers narrower than y (a
+    summary's window, :meth:`Propagator.run_batch`'s ``narrow``) take the P turning coordinates pidx[:, 0]
+    and then their rates pidx[:, 1]."""
     if peak.shape[0]:
         for i in range(y.shape[0]):
             peak[i] = max(peak[i], abs(y[i]))
     if t < keep_from:
         return n_out
     out_t[row, n_out] = t
-    for i in range(y.shape[0]):
-        out_y[row, n_out, i] = y[i]
+    if out_y.shape[2] == y.shape[0]:
+        for i in range(y.shape[0]):
+            out_y[row, n_out, i] = y[i]
+    else:
+        P = pidx.shape[0]
+        for q in range(P):
+            out_y[row, n_out, q] = y[pidx[q, 0]]
+            out_y[row, n_out, P + q] = y[pidx[q, 1]]
     return n_out + 1
 
 def turning_peaks(Tp, KP, TB, inv_d, pidx, m, y0, y1, frac, h, peak, a, b, t, keep_from, Um, Ms, row):
@@ -767,7 +775,8 @@ def _first_crossing(m, y, g, gn, on, watch, n_watch, frac, KT, Tg, Gm, g0m, W, K
     return s_first
 
 
-def _requested_outputs(t, t_next, h, t_out, i_out, ATm, cm, y, W, K, scratch, out_t, out_y, n_out, peak, keep_from):
+def _requested_outputs(t, t_next, h, t_out, i_out, ATm, cm, y, W, K, scratch, out_t, out_y, n_out, peak, keep_from,
+                       pidx):
     """The requested output times t_out[i_out:] before t_next (the step's end or its switch) output from the
     step's series from (t, y) (made here if K is 0). Returns (code, i_out, n_out, K): code OUT_FULL or
     NO_SERIES for :func:`run` to hand back, else -1."""
@@ -780,7 +789,7 @@ def _requested_outputs(t, t_next, h, t_out, i_out, ATm, cm, y, W, K, scratch, ou
                 if K == 0:
                     return NO_SERIES, i_out, n_out, K
             evaluate(W, K, (t_out[i_out] - t) / h, scratch)
-            n_out = emit(out_t, out_y, 0, n_out, t_out[i_out], scratch, peak, keep_from)
+            n_out = emit(out_t, out_y, 0, n_out, t_out[i_out], scratch, peak, keep_from, pidx)
         i_out += 1
     return -1, i_out, n_out, K
 
@@ -932,7 +941,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
         t_next = t + frac * h if s_first > 1.0 else t + s_first * h
         if not every and i_out < t_out.shape[0] and t_out[i_out] < t_next:
             code, i_out, n_out, K = _requested_outputs(t, t_next, h, t_out, i_out, AT[m], c[m], y, W, K, scratch,
-                                                       out_t, out_y, n_out, peak, keep_from)
+                                                       out_t, out_y, n_out, peak, keep_from, pidx)
             if code >= 0:
                 return code, t, m, i_out, n_out, n_ev, 0
         if n_out + 1 >= cap_out:
@@ -947,7 +956,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
             for j in range(nslot):
                 on[j] = False
             if every or last or (i_out < t_out.shape[0] and t_out[i_out] == t):
-                n_out = emit(out_t, out_y, 0, n_out, t, y, peak, -np.inf if last else keep_from)
+                n_out = emit(out_t, out_y, 0, n_out, t, y, peak, -np.inf if last else keep_from, pidx)
                 if not every and i_out < t_out.shape[0] and t_out[i_out] == t:
                     i_out += 1
             if last:
@@ -964,7 +973,7 @@ def run(t, t_end, y, m, t_out, i_out, every, H, PhiT, gam, AT, c, G, g0, GA, Gc,
         n_fallen = _fallen_at(s_first, watch, n_watch, root, fallen)
         t = t_next
         y[:] = y_sw
-        n_out = emit(out_t, out_y, 0, n_out, t, y, peak, keep_from)
+        n_out = emit(out_t, out_y, 0, n_out, t, y, peak, keep_from, pidx)
         code, mode, n_next = _resolve(t, m, y_sw, fallen, n_fallen, crossed, trans, settleT, has_settle, AT, c, G, g0,
                                       GA, Gc, look, ng, chatter, work, ev_t, ev_slot, ev_from, ev_to, ev_group, n_ev,
                                       counters[0])
@@ -1115,7 +1124,7 @@ def run_gemm(members, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam
                     put_row(Y, b, y_n)
                     put_row(V, b, u_n)
                     if every[b]:
-                        n_out[b] = emit(out_t, out_y, b, n_out[b], t[b], y_n, peak_b, keep_from[b])
+                        n_out[b] = emit(out_t, out_y, b, n_out[b], t[b], y_n, peak_b, keep_from[b], pidx)
                 elif alone(b, False, t, t_end, Y, M, t_out, n_t_out, i_out, every, H, PhiT, gam, AT, c, G, g0,
                            GA, Gc, Gd, Fb, inv_d, Tg, KT, settleT, has_settle, trans, look, ng, chatter, out_t, out_y,
                            ev_t, ev_slot, ev_from, ev_to, ev_group, counters, fallen, W, work, code, n_out,
@@ -1204,6 +1213,15 @@ def kernel(compiled=None, gemm=False):
 _MADE = ContentCache()  # the arrays of a mode made from its matrices (ModeTable._exponential)
 
 
+def turning_pairs(system):
+    """(P, 2) indices of the coordinates of ``system`` whose rate is a state, and of that state, in the order of
+    ``system.coordinates``: the turning coordinates of a summary (:meth:`ModeTable.turning_rows`), and the
+    states its window keeps (:meth:`Propagator.run_batch`'s ``narrow``: the P coordinates, then their rates)."""
+    names = list(system.state_names)
+    pairs = [(names.index(q), names.index(q + "_dot")) for q in system.coordinates if q + "_dot" in names]
+    return np.array(pairs, dtype=np.int64).reshape(-1, 2)
+
+
 class ModeTable:
     """Per-mode arrays of one system for :func:`run`, built as the run enters
     each mode: step, propagator, guard matrices, projection and transitions.
@@ -1240,10 +1258,8 @@ class ModeTable:
         components = system.switching.components
         self._state_free = [getattr(c, "transition_reads_state", True) is False for c in components]
         self._owner = [system.guard_owner(s)[0] for s in range(self.ng)]
-        # the coordinates whose rate is a state, and that state: a summary's peaks are refined at their turns
-        names = list(system.state_names)
-        pairs = [(names.index(q), names.index(q + "_dot")) for q in system.coordinates if q + "_dot" in names]
-        self.turning = np.array(pairs if sampling == "motion" else [], dtype=np.int64).reshape(-1, 2)
+        # a summary's peaks are refined at its coordinates' turns
+        self.turning = turning_pairs(system) if sampling == "motion" else np.zeros((0, 2), dtype=np.int64)
         self._lock = threading.Lock()
         self.screen_blocks = SCREEN_BLOCKS if self.n >= SCREEN_TERMS_STATES else 5
         self._allocate(capacity)
@@ -1685,11 +1701,14 @@ class Run:
     span : (2, n) array or None
         Each state's least and largest value from ``keep_from`` on, NaN where
         not exact (see :meth:`Propagator.run_batch`).
+    end : (n,) array or None
+        The state at t[-1] where ``y`` holds only some states (``narrow`` of
+        :meth:`Propagator.run_batch`), else None (it is y[-1]).
     """
 
-    def __init__(self, t, y, instants, key, outcome, slots, peak=None, span=None):
+    def __init__(self, t, y, instants, key, outcome, slots, peak=None, span=None, end=None):
         self.t, self.y, self.instants, self.key, self.outcome, self.slots = t, y, instants, key, outcome, slots
-        self.peak, self.span = peak, span
+        self.peak, self.span, self.end = peak, span, end
 
 
 _OUTCOMES = {DONE: "done", SWITCH: "switch", EXCEEDED: "exceeded"}
@@ -1748,7 +1767,7 @@ class Propagator:
             raise out
         return out
 
-    def run_batch(self, starts, capacity=256, keep_from=None):
+    def run_batch(self, starts, capacity=256, keep_from=None, narrow=False):
         """:meth:`run` for many starts at once, ``(t0, y0, key, t_stop, t_out)``
         or ``(t0, y0, key, t_stop, t_out, switches)`` each (as in :meth:`run`), stepped together as one (B, n)
         state array by :func:`run_batch`: a list of :class:`Run` in their
@@ -1761,8 +1780,17 @@ class Propagator:
         turning points, and its ``span`` each state's least and largest value
         from keep_from on, exact for the coordinates with a rate state (their
         turning points on the exact trajectory), NaN for the others (else
-        both None)."""
+        both None). With ``narrow`` (and ``keep_from``) the samples hold only
+        the table's turning coordinates and then their rates (its ``turning``
+        pairs, :func:`turning_pairs`), what a summary's reading reads: a
+        fraction of the state's memory (16 of the 144 states of Burkhart's
+        stabilator), and each Run's ``end`` is its whole state at its end."""
         tab, B, n = self.table, len(starts), self.table.n
+        narrow = narrow and keep_from is not None
+        if narrow and not 0 < 2 * len(tab.turning) < n:
+            raise ValueError(f"a narrow window keeps the {2 * len(tab.turning)} states of the turning coordinates "
+                             f"and their rates, which a table of {n} states cannot narrow to")
+        kept = tab.turning.T.ravel() if narrow else np.arange(n)
         if not B:
             return []
         keep = np.full(B, -np.inf) if keep_from is None else np.array(keep_from, dtype=float)
@@ -1780,7 +1808,7 @@ class Propagator:
         t_end = np.array([s[3] for s in starts], dtype=float)
         i_out = np.array([np.searchsorted(x, t0, side="right") for x, t0 in zip(t_outs, t)], dtype=np.int64)
         ts = [[np.array([s[0]])] for s in starts]
-        ys = [[Y[b][None, :].copy()] for b in range(B)]
+        ys = [[Y[b][None, kept]] for b in range(B)]
         chunks = [[] for _ in range(B)]  # each member's events, a call's arrays each
         budget = [np.inf if len(s) < 6 or s[5] is None else s[5] for s in starts]
         made = [0] * B  # switches so far, each member's
@@ -1789,7 +1817,7 @@ class Propagator:
         counters = np.zeros(B, dtype=np.int64)
         fallen = np.zeros((B, max(tab.nslot, 1)), dtype=np.int64)
         code, n_out, n_ev, n_fallen = (np.zeros(B, dtype=np.int64) for _ in range(4))
-        out_t, out_y = np.zeros((B, capacity)), np.zeros((B, capacity, n))
+        out_t, out_y = np.zeros((B, capacity)), np.zeros((B, capacity, len(kept)))
         results = [None] * B
         active = np.arange(B, dtype=np.int64)
         loop = self._gemm if B > 1 else self._run
@@ -1826,15 +1854,16 @@ class Propagator:
                     slots = fallen[b, :n_fallen[b]].copy() if c in (SWITCH, EXCEEDED) else None
                     if keep_from is not None and ts[b][-1][-1:].tolist() != [t[b]]:  # a switch before keep_from
                         ts[b].append(t[b:b + 1].copy())
-                        ys[b].append(Y[b][None, :].copy())
+                        ys[b].append(Y[b][None, kept])
                     results[b] = Run(np.concatenate(ts[b]), np.vstack(ys[b]), Instants.join(chunks[b], tab.keys),
-                                     tab.keys[M[b]], _OUTCOMES[c], slots, *self._peaks(peak[b], keep_from))
+                                     tab.keys[M[b]], _OUTCOMES[c], slots, *self._peaks(peak[b], keep_from),
+                                     end=Y[b].copy() if narrow else None)
             if 2 * len(again) >= B:
                 # most members go on: the next call writes into new buffers (the loop writes a member's rows
                 # from the first on and reads none back) and these stay where they are, not copied out first
                 # and then again by the concatenation (a 48-state summary's 2 000 samples, 0.8 MB a history)
                 capacity *= 2 if grow else 1
-                out_t, out_y = np.empty((B, capacity)), np.empty((B, capacity, n))
+                out_t, out_y = np.empty((B, capacity)), np.empty((B, capacity, len(kept)))
                 ev = [np.empty((B, cap_ev)), *(np.empty((B, cap_ev), dtype=np.int64) for _ in range(4))]
             else:
                 # a few go on: their rows copied out and the buffers reused, which a view would keep whole
@@ -1844,7 +1873,7 @@ class Propagator:
                         chunks[b][-1] = [e.copy() for e in chunks[b][-1]]
                 if grow:
                     capacity *= 2
-                    out_t, out_y = np.zeros((B, capacity)), np.zeros((B, capacity, n))
+                    out_t, out_y = np.zeros((B, capacity)), np.zeros((B, capacity, len(kept)))
             active = np.array(again, dtype=np.int64)
         return results
 

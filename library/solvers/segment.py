@@ -42,7 +42,7 @@ class Segment:
     t : (m,) array
         Times (time unit), ``t[0]`` the segment's start, ``t[-1]`` its end.
     y : (m, n_states) array
-        States at ``t``.
+        States at ``t`` (or some of them: see ``end``).
     slots : int array or None
         The event slots that fell through zero at ``t[-1]`` (guards first,
         then the limits' functions), or None when the segment reached ``t_stop``.
@@ -63,11 +63,15 @@ class Segment:
     span : (2, n_states) array or None
         With ``peak``: each state's least and largest value over the kept
         samples' time, NaN where not exact; else None.
+    end : (n_states,) array or None
+        The state at ``t[-1]`` when ``y`` holds only some states (a summary's
+        window on the exact propagator: its coordinates and their rates);
+        else None, and it is ``y[-1]``.
     """
 
-    def __init__(self, t, y, slots=None, nfev=0, instants=(), key=None, peak=None, span=None):
+    def __init__(self, t, y, slots=None, nfev=0, instants=(), key=None, peak=None, span=None, end=None):
         self.t, self.y, self.slots, self.nfev = t, y, slots, nfev
-        self.instants, self.key, self.peak, self.span = instants, key, peak, span
+        self.instants, self.key, self.peak, self.span, self.end = instants, key, peak, span, end
 
 
 class Backend:

@@ -23,6 +23,7 @@ from ..solvers.cost import cheaper
 from ..solvers.exact import ExactBackend, stepwise_linear
 from ..solvers.guards import bouncing, chatter_tolerances, violated
 from ..solvers.ida import IdaBackend
+from ..solvers.propagate import turning_pairs
 from ..solvers.scipy_ivp import ScipyBackend
 from ..solvers.threads import small_blas
 from ..units import SYSTEMS
@@ -490,12 +491,18 @@ class _Member:
         y = self.backend.initial_state(t_start, y, key)
         if record == "summary":
             self.peak = np.abs(y)
-        self.ts, self.ys, self.nfev = [np.array([t_start])], [y[None, :]], 0
+        self.window = _window_states(system, self.backend, record, self.confirm)
+        self.y0 = y
+        self.ts, self.ys, self.nfev = [np.array([t_start])], [self._row(y)], 0
         self.t, self.y, self.rapid, self.wall = t_start, y, 0, time.perf_counter()
         # the rate limit counts switching instants, not logged switches: the switches one _resolve logs
         # at one time (a slip reversed through stick, two elements on one edge) are one instant
         self.last_switch = t_start if events else None
         self.done = False
+
+    def _row(self, y):
+        """A state as the run's record keeps it: whole, or a summary's window's states (:func:`_window_states`)."""
+        return y[None, :] if self.window is None else y[None, self.window]
 
     def request(self):
         """The arguments of the next segment: (t0, y0, key, t_stop, t_out, switches), the last what
@@ -506,7 +513,8 @@ class _Member:
         """The next segment of each of ``members`` (sharing this member's back end), or the error in its
         place: a summary's on the exact propagator without its first half's samples (their peaks kept)."""
         if self.record == "summary" and self.backend.name == "exact":
-            return self.backend.segments([m.request() for m in members], keep_from=[m.t_read for m in members])
+            return self.backend.segments([m.request() for m in members], keep_from=[m.t_read for m in members],
+                                         narrow=self.window is not None)
         return self.backend.segments([m.request() for m in members])
 
     def _too_many(self, t):
@@ -581,7 +589,7 @@ class _Member:
         else:
             self.ts.append(t_seg)
             self.ys.append(y_seg)
-        t, y = float(seg.t[-1]), seg.y[-1].copy()
+        t, y = float(seg.t[-1]), (seg.y[-1] if seg.end is None else seg.end).copy()
         self.t, self.y = t, y
         if seg.key is not None:
             self.key = seg.key
@@ -694,28 +702,60 @@ class _Member:
     def _solution(self, status, message, exceeded):
         ts, ys = self.ts, self.ys
         if self.record != "full" and ts[-1][-1:].tolist() != [self.t]:  # the end, which a filter may have dropped
-            ts, ys = ts + [np.array([self.t])], ys + [self.y[None, :]]
+            ts, ys = ts + [np.array([self.t])], ys + [self._row(self.y)]
         sol = _solution(self.system, ts, ys, self.events, status, message, self.backend, self.method, self.nfev,
-                        self.key, self.rtol, self.atol, exceeded, time.perf_counter() - self.wall)
+                        self.key, self.rtol, self.atol, exceeded, time.perf_counter() - self.wall, self.window)
         if self.record != "full":
             sol.info["record"] = self.record
         if self.choice is not None:
             sol.info["solver_choice"] = self.choice
         if self.record != "summary":
             return sol
-        return _summary(sol, self.peak, self.span, self.system, self.limits, self.confirm, self.t_read)
+        return _summary(sol, self.peak, self.span, self.system, self.limits, self.confirm, self.t_read,
+                        (self.y0, self.y))
 
 
 _THEOREMS = weakref.WeakKeyDictionary()  # system -> its bounded-force theorem, for the summaries' verdicts
 
 
-def _summary(sol, peak, span, system, limits, confirm, t_read):
-    """A summary Solution from one holding the start and the samples from
-    ``t_read`` on: its verdict read from those samples (the coordinates' scales
-    their exact peaks, their amplitudes from their exact least and largest
-    values ``span`` over those samples' time where the back end gave them) and
-    settled by ``decide``, its peaks, the start and the end."""
+def _theorem(system):
+    """The bounded-force theorem of ``system``, made once (a summary's verdict is settled by it)."""
     from .bounded_force import bounded_force_theorem
+
+    if system not in _THEOREMS:
+        _THEOREMS[system] = bounded_force_theorem(system)
+    return _THEOREMS[system]
+
+
+def _window_states(system, backend, record, confirm):
+    """The states a summary's samples keep on the exact propagator, where they are all its reading reads and
+    fewer than the states: its coordinates, then their rates (:func:`~aeroelastic.solvers.propagate.turning_pairs`);
+    else None, the whole states. Shooting an orbit from a return (``confirm``) and, above the outer flutter speed,
+    the escape test (the modal amplitude of every sample) read whole states, and a coordinate without a rate
+    state is read from its samples alone. The window is then a third (48-state stabilator) to a ninth (144) of
+    the memory, written, copied and read once each."""
+    if record != "summary" or backend.name != "exact" or confirm:
+        return None
+    pairs = turning_pairs(system)
+    if len(pairs) != len(system.coordinates) or not 0 < 2 * len(pairs) < system.n_states:
+        return None
+    try:
+        theorem = _theorem(system)
+    except AeroelasticError:  # raised again where the summary is settled, if it comes to that
+        return None
+    if theorem.applies and theorem.escape is not None:
+        return None
+    return pairs.T.ravel()
+
+
+def _summary(sol, peak, span, system, limits, confirm, t_read, ends):
+    """A summary Solution from one holding the start and the samples from
+    ``t_read`` on (whole states, or a window's, :func:`_window_states`): its
+    verdict read from those samples (the coordinates' scales their exact
+    peaks, their amplitudes from their exact least and largest values
+    ``span`` over those samples' time where the back end gave them) and
+    settled by ``decide``, its peaks, and the whole states ``ends`` at the
+    start and the end."""
     from .response import classify
     from .verdicts import decide
 
@@ -727,8 +767,8 @@ def _summary(sol, peak, span, system, limits, confirm, t_read):
         settled = Solution(sol.t[kept:], sol.y[kept:], sol.state_names, events=sol.events, status=sol.status,
                            message=sol.message, solver=sol.solver, info=sol.info, quantities=sol.quantities)
         t_settled = settled.t[0]
-    coordinates = system.coordinates
-    index = [sol.state_names.index(name) for name in coordinates]
+    names, quantities, coordinates, _ = _labels(system)
+    index = [names.index(name) for name in coordinates]  # peak and span hold every state
     scale = dict(zip(coordinates, peak[index]))
     exact = {}
     if span is not None and t_settled is not None:
@@ -740,16 +780,15 @@ def _summary(sol, peak, span, system, limits, confirm, t_read):
     except AeroelasticError as exc:  # a record the reading refuses (too short): said, not hidden
         verdict, sol.info["verdict_error"] = None, str(exc)
     if verdict is not None:
-        if system not in _THEOREMS:
-            _THEOREMS[system] = bounded_force_theorem(system)
+        theorem = _theorem(system)
         try:
-            verdict = decide(system, sol, verdict, theorem=_THEOREMS[system], shoot=confirm, limits=limits)
+            verdict = decide(system, sol, verdict, theorem=theorem, shoot=confirm, limits=limits)
         except AeroelasticError as exc:  # the reading stands, without its evidence, and why
             sol.info["evidence_error"] = str(exc)
-    info = {**sol.info, "peaks": dict(zip(sol.state_names, peak.tolist())),
+    info = {**sol.info, "peaks": dict(zip(names, peak.tolist())),
             "verdict": None if verdict is None else verdict.to_dict()}
-    out = Solution(sol.t[[0, -1]], sol.y[[0, -1]], sol.state_names, events=sol.events, status=sol.status,
-                   message=sol.message, solver=sol.solver, wall_s=sol.wall_s, info=info, quantities=sol.quantities)
+    out = Solution(sol.t[[0, -1]], np.vstack(ends), names, events=sol.events, status=sol.status,
+                   message=sol.message, solver=sol.solver, wall_s=sol.wall_s, info=info, quantities=quantities)
     out.verdict = verdict
     return out
 
@@ -768,8 +807,11 @@ def _labels(system):
     return labels
 
 
-def _solution(system, ts, ys, events, status, message, backend, method, nfev, key, rtol, atol, exceeded, wall):
+def _solution(system, ts, ys, events, status, message, backend, method, nfev, key, rtol, atol, exceeded, wall,
+              states=None):
     names, quantities, coordinates, bands = _labels(system)
+    if states is not None:  # the rows hold these states alone (a summary's window)
+        names, quantities = [names[i] for i in states], [quantities[i] for i in states]
     info = {"speed": system.condition.speed, "density": system.condition.density, "nfev": int(nfev),
             "final_mode": system.mode_names(key), "rtol": rtol, "atol": float(np.max(atol)),
             "units": system.units, "coordinates": list(coordinates), "bands": dict(bands),
