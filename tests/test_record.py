@@ -211,12 +211,17 @@ def test_bad_record_options_are_refused(stabilator, options, message):
         system.simulate(T_END, case.initial, **options)
 
 
-def test_a_summary_is_the_same_on_the_numba_and_the_numpy_path():
+@pytest.mark.parametrize("name, speed, t_end, width", [("fung-bridge-freeplay", 150.0, 30.0, 4),
+                                                        ("stabilator-freeplay", 500.0, T_END, 16)])
+def test_a_summary_is_the_same_on_the_numba_and_the_numpy_path(widths, name, speed, t_end, width):
     # one source for both kernels: the same arithmetic up to the order of summation in the products, so the
-    # switch times agree to round-off (1e-10 s, the batch tests' bound) and so do the peaks and the verdict
-    case = load_case("fung-bridge-freeplay")
-    system = case.compile().at(speed=150.0)
-    fast, plain = (system.simulate(30.0, case.initial, record="summary", compiled=c) for c in (True, False))
+    # switch times agree to round-off (1e-10 s, the batch tests' bound) and so do the peaks and the verdict;
+    # on both, the bridge's summary keeps its 4 states whole (2 coordinates and their rates: nothing to drop)
+    # and the stabilator's its 8 coordinates and their rates, of 48 states
+    case = load_case(name)
+    system = case.compile().at(speed=speed)
+    fast, plain = (system.simulate(t_end, case.initial, record="summary", compiled=c) for c in (True, False))
+    assert set(widths) == {width} and 2 * len(system.coordinates) == width
     np.testing.assert_allclose(plain.event_times(), fast.event_times(), rtol=0, atol=1e-10)
     assert plain.verdict.kind == fast.verdict.kind
     for name, peak in fast.info["peaks"].items():
