@@ -731,9 +731,9 @@ def _window_states(system, backend, record, confirm):
     """The states a summary's samples keep on the exact propagator, where they are all its reading reads and
     fewer than the states: its coordinates, then their rates (:func:`~aeroelastic.solvers.propagate.turning_pairs`);
     else None, the whole states. Shooting an orbit from a return (``confirm``) and, above the outer flutter speed,
-    the escape test (the modal amplitude of every sample) read whole states, and a coordinate without a rate
-    state is read from its samples alone. The window is then a third (48-state stabilator) to a ninth (144) of
-    the memory, written, copied and read once each."""
+    the escape test (the modal amplitude of every sample) read whole states, and so does the reading of a
+    coordinate without a rate state, which the window does not hold. The window is a third (48-state
+    stabilator) to a ninth (144) of the memory the whole states take, written, copied and read once each."""
     if record != "summary" or backend.name != "exact" or confirm:
         return None
     pairs = turning_pairs(system)
