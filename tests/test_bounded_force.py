@@ -62,6 +62,30 @@ def test_the_ultimate_bound_of_a_damped_gap_is_its_analytic_l1_norm(zeta):
     assert exact <= bound <= exact * (1.0 + 2e-6)
 
 
+def test_the_l1_norms_of_many_responses_are_each_ones_alone():
+    # the 48-state stabilator's outer system below its outer flutter speed: its 8 coordinates' responses to the
+    # freeplay's force share the grid and its exponentials, which is all that is shared, so each row's norm is
+    # its own computed alone to the order of summation of the products over the 48 poles (1e-13 relative). A
+    # row without the slowest-decaying mode has a shorter horizon, its own grid, and its norm alone too
+    import scipy.linalg
+
+    from aeroelastic.transient.bounded_force import _TAIL, _horizon, _l1_norms
+
+    outer = outer_system(load_case("stabilator-freeplay").compile())
+    lam, V = scipy.linalg.eig(outer.A)
+    W = np.linalg.inv(V).conj().T
+    rows = V[:8] * (W.conj().T @ outer.forces[0][1])
+    short = rows[0].copy()
+    short[lam.real >= lam.real.max()] = 0.0  # the slowest pair's two poles
+    horizon = [_horizon(lam, np.abs(r) / -lam.real, _TAIL) for r in (rows[0], short)]
+    assert horizon[1] < horizon[0]
+    rows = np.vstack([rows, short])
+    together = _l1_norms(lam, rows)
+    alone = np.array([_l1_norms(lam, r)[0] for r in rows])
+    assert together.shape == (9,) and (together > 0).all() and together[-1] != together[0]
+    np.testing.assert_allclose(together, alone, rtol=1e-13, atol=0)
+
+
 def test_an_undamped_outer_system_is_outside_the_theorem():
     reading = bounded_force_theorem(load_case("freeplay-oscillator").compile())
     assert not reading.applies and "neutrally stable" in reading.reason

@@ -218,8 +218,9 @@ def _grid(lam, horizon):
     return np.linspace(0.0, horizon, n + 1)
 
 
-def _l1_norm(lam, residues):
-    """integral_0^inf |h(t)| dt of a stable impulse response h(t) = Re sum_k r_k e^(lam_k t).
+def _l1_norms(lam, residues):
+    """integral_0^inf |h_j(t)| dt of stable impulse responses h_j(t) = Re sum_k r_jk e^(lam_k t), one a row
+    of ``residues`` (all of one system's coordinates: the same poles).
 
     h keeps its sign between its zeros, so the integral is the sum of |H(b) - H(a)| over the pieces
     between them, H(t) = Re sum_k r_k (e^(lam_k t) - 1) / lam_k its exact primitive: the zeros are
@@ -227,38 +228,56 @@ def _l1_norm(lam, residues):
     method, up to the time T where the tail bound sum |r_k| e^(sigma_k T) / |sigma_k| is _TAIL of the
     crude bound sum |r_k| / |sigma_k|, and that tail is added. Modes too fast for the grid are
     bounded by their own |r_k| / |sigma_k| and added whole (the triangle inequality), so the result
-    is an upper bound to round-off."""
+    is an upper bound to round-off. The rows with the same T share the grid and its exponentials, made
+    once for all of them (the most of the work: a grid of 10^4 to 10^5 times by the poles)."""
+    residues = np.atleast_2d(residues)
     weights = np.abs(residues)
-    crude = float(np.sum(weights / -lam.real))
-    if crude == 0.0:
-        return 0.0
-    T = _horizon(lam, weights / -lam.real, _TAIL)
+    crude = np.sum(weights / -lam.real, axis=1)
+    horizons = [_horizon(lam, w / -lam.real, _TAIL) if c != 0.0 else None for w, c in zip(weights, crude)]
+    out = np.zeros(len(residues))
+    for T in sorted({T for T in horizons if T is not None}):
+        rows = [j for j, h in enumerate(horizons) if h == T]
+        out[rows] = _l1_norms_to(lam, residues[rows], T)
+    return out
+
+
+def _l1_norms_to(lam, residues, T):
+    """:func:`_l1_norms` of rows whose horizon is T."""
     t = _grid(lam, T)
     step = t[1] - t[0]
     fast = np.abs(lam) * step > np.pi / 8
-    lam_s, r_s = lam[~fast], residues[~fast]
+    lam_s, r_s = lam[~fast], residues[:, ~fast]
 
-    def h(x, nu=0):
-        return (np.exp(np.outer(x, lam_s)) @ (r_s * lam_s ** nu)).real
+    def h(x, r, nu=0):
+        return (np.exp(np.outer(x, lam_s)) @ (r * lam_s ** nu)).real
 
-    def H(x):
-        return ((np.exp(np.outer(x, lam_s)) - 1.0) @ (r_s / lam_s)).real
+    def H(x, r):
+        return ((np.exp(np.outer(x, lam_s)) - 1.0) @ (r / lam_s)).real
 
-    values, primitive = h(t), H(t)
-    change = np.flatnonzero(np.sign(values[1:]) * np.sign(values[:-1]) < 0)
-    total = float(np.abs(np.diff(primitive)).sum())
-    if change.size:
-        a, b = t[change], t[change + 1]
-        ha, hb = values[change], values[change + 1]
-        root = a - ha * (b - a) / (hb - ha)
-        for _ in range(4):  # Newton from the secant's root; h is smooth between samples
-            slope = h(root, 1)
-            root = np.clip(root - np.where(slope != 0, h(root) / np.where(slope != 0, slope, 1.0), 0.0), a, b)
-        Hr = H(root)
-        total += float(np.sum(np.abs(Hr - primitive[change]) + np.abs(primitive[change + 1] - Hr)
-                              - np.abs(primitive[change + 1] - primitive[change])))
-    tail = float(np.sum(weights * np.exp(lam.real * T) / -lam.real))
-    return total + tail + float(np.sum(weights[fast] / -lam[fast].real))
+    grid = np.exp(np.outer(t, lam_s))
+    values = (grid @ r_s.T).real  # (times, rows)
+    grid -= 1.0
+    primitive = (grid @ (r_s / lam_s).T).real
+    del grid
+    out = np.empty(len(residues))
+    for j, r in enumerate(r_s):
+        v, p = values[:, j], primitive[:, j]
+        change = np.flatnonzero(np.sign(v[1:]) * np.sign(v[:-1]) < 0)
+        total = float(np.abs(np.diff(p)).sum())
+        if change.size:
+            a, b = t[change], t[change + 1]
+            ha, hb = v[change], v[change + 1]
+            root = a - ha * (b - a) / (hb - ha)
+            for _ in range(4):  # Newton from the secant's root; h is smooth between samples
+                slope = h(root, r, 1)
+                root = np.clip(root - np.where(slope != 0, h(root, r) / np.where(slope != 0, slope, 1.0), 0.0), a, b)
+            Hr = H(root, r)
+            total += float(np.sum(np.abs(Hr - p[change]) + np.abs(p[change + 1] - Hr)
+                                  - np.abs(p[change + 1] - p[change])))
+        w = np.abs(residues[j])
+        tail = float(np.sum(w * np.exp(lam.real * T) / -lam.real))
+        out[j] = total + tail + float(np.sum(w[fast] / -lam[fast].real))
+    return out
 
 
 def bounded_force_theorem(system):
@@ -287,13 +306,10 @@ def bounded_force_theorem(system):
                                      "the bounded-force theorem bounds nothing", growth_rate=sigma)
     W = np.linalg.inv(V).conj().T  # columns: left eigenvectors with W^H V = I
     if sigma < 0:
-        bound = {}
-        for i, name in enumerate(system.coordinates):
-            total = 0.0
-            for _, b, G in outer.forces:
-                residues = V[i] * (W.conj().T @ b)
-                total += G * _l1_norm(lam, residues)
-            bound[name] = total
+        totals = np.zeros(len(system.coordinates))
+        for _, b, G in outer.forces:  # every coordinate's response to the force at once
+            totals += G * _l1_norms(lam, V[:len(system.coordinates)] * (W.conj().T @ b))
+        bound = dict(zip(system.coordinates, totals.tolist()))
         words = ", ".join(f"|{name}| <= {value:.6g}" for name, value in bound.items())
         return TheoremReading(True, f"the outer linear system is stable (largest real part {sigma:.6g} per time unit): "
                                     f"every motion is bounded, ultimately {words}", growth_rate=sigma,
