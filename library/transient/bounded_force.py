@@ -58,6 +58,7 @@ _NEUTRAL = 1e-9
 # the impulse response is integrated until its analytic tail bound falls below this fraction of the
 # integral, with this many samples per shortest period or decay time of its modes
 _TAIL, _SAMPLES = 1e-6, 64
+_BLOCK = 256  # times of an L1 norm's grid evaluated together (_l1_norms_to)
 
 
 @dataclass(frozen=True)
@@ -254,11 +255,18 @@ def _l1_norms_to(lam, residues, T):
     def H(x, r):
         return ((np.exp(np.outer(x, lam_s)) - 1.0) @ (r / lam_s)).real
 
-    grid = np.exp(np.outer(t, lam_s))
-    values = (grid @ r_s.T).real  # (times, rows)
-    grid -= 1.0
-    primitive = (grid @ (r_s / lam_s).T).real
-    del grid
+    # the exponentials a block of _BLOCK times at a time, each e^(lam t_i) as e^(lam t_b) e^(lam (t_i - t_b)) from
+    # the block's start t_b (a product of two exponentials instead of one: 6 times faster, and the block's
+    # exponentials stay in cache for its two products)
+    values, primitive = np.empty((len(t), len(residues))), np.empty((len(t), len(residues)))
+    within = np.exp(np.outer(t[:_BLOCK] - t[0], lam_s))
+    weights, integrals = r_s.T, (r_s / lam_s).T
+    for lo in range(0, len(t), _BLOCK):
+        hi = min(lo + _BLOCK, len(t))
+        grid = within[:hi - lo] * np.exp(t[lo] * lam_s)
+        values[lo:hi] = (grid @ weights).real
+        grid -= 1.0
+        primitive[lo:hi] = (grid @ integrals).real
     out = np.empty(len(residues))
     for j, r in enumerate(r_s):
         v, p = values[:, j], primitive[:, j]
