@@ -256,15 +256,15 @@ def _l1_norms_to(lam, residues, T):
         return ((np.exp(np.outer(x, lam_s)) - 1.0) @ (r / lam_s)).real
 
     # the exponentials a block of _BLOCK times at a time, each e^(lam t_i) as e^(lam t_b) e^(lam (t_i - t_b)) from
-    # the block's start t_b (a product of two exponentials instead of one: 6 times faster, and the block's
-    # exponentials stay in cache for its two products)
+    # the block's start t_b: a complex product in place of a complex exponential, and the block's exponentials
+    # still in cache for its two products (the whole grid's were 310 MB at 144 states)
     values, primitive = np.empty((len(t), len(residues))), np.empty((len(t), len(residues)))
     within = np.exp(np.outer(t[:_BLOCK] - t[0], lam_s))
-    weights, integrals = r_s.T, (r_s / lam_s).T
+    coefficients, integrals = r_s.T, (r_s / lam_s).T
     for lo in range(0, len(t), _BLOCK):
         hi = min(lo + _BLOCK, len(t))
         grid = within[:hi - lo] * np.exp(t[lo] * lam_s)
-        values[lo:hi] = (grid @ weights).real
+        values[lo:hi] = (grid @ coefficients).real
         grid -= 1.0
         primitive[lo:hi] = (grid @ integrals).real
     out = np.empty(len(residues))
