@@ -65,11 +65,13 @@ def test_the_ultimate_bound_of_a_damped_gap_is_its_analytic_l1_norm(zeta):
 def test_the_l1_norms_of_many_responses_are_each_ones_alone():
     # the 48-state stabilator's outer system below its outer flutter speed: its 8 coordinates' responses to the
     # freeplay's force share the grid and its exponentials, which is all that is shared, so each row's norm is
-    # its own computed alone to the order of summation of the products over the 48 poles (1e-13 relative). A
-    # row without the slowest-decaying mode has a shorter horizon, its own grid, and its norm alone too
+    # its own computed alone but for the order of the products' sums over the poles. Each of the N + 1 values
+    # of a row's primitive is then off by at most (poles) eps times its crude bound sum |r| / |sigma|, and the
+    # norm, N differences of them, by twice N times that. A row without the slowest-decaying pair has a
+    # shorter horizon, its own grid, and its norm alone too
     import scipy.linalg
 
-    from aeroelastic.transient.bounded_force import _TAIL, _horizon, _l1_norms
+    from aeroelastic.transient.bounded_force import _TAIL, _grid, _horizon, _l1_norms
 
     outer = outer_system(load_case("stabilator-freeplay").compile())
     lam, V = scipy.linalg.eig(outer.A)
@@ -83,7 +85,11 @@ def test_the_l1_norms_of_many_responses_are_each_ones_alone():
     together = _l1_norms(lam, rows)
     alone = np.array([_l1_norms(lam, r)[0] for r in rows])
     assert together.shape == (9,) and (together > 0).all() and together[-1] != together[0]
-    np.testing.assert_allclose(together, alone, rtol=1e-13, atol=0)
+    crude = np.abs(rows) @ (1.0 / -lam.real)
+    samples = [len(_grid(lam, _horizon(lam, np.abs(r) / -lam.real, _TAIL))) for r in rows]
+    rounding = 2.0 * np.array(samples) * len(lam) * np.finfo(float).eps * crude
+    assert (np.abs(together - alone) <= rounding).all()
+    assert (rounding < 1e-6 * together).all()  # far below the norms: rows mixed up would not pass
 
 
 def test_an_undamped_outer_system_is_outside_the_theorem():
